@@ -1,0 +1,119 @@
+"""Throughput of the feeding env: env steps per second (one env step = 0.1 s simulated, both agents acting)
+against the batch size. `python -m mjx_assist.bench --robot jaco --batch 1024 4096 16384`.
+
+Each measurement jits one `lax.scan` of `--steps` batched steps with uniform random actions and automatic
+resets, runs it once to compile, then times `--repeats` runs. Results print as a markdown table and, with
+`--out`, as JSON lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import jax
+import mujoco
+
+from mjx_assist.envs import ROBOTS, make_env, mjx_patch
+from mjx_assist.envs.wrappers import BatchedAutoReset
+
+
+def _food_geoms(m):
+    return [m.geom(f"food_{i}").id for i in range(8)]
+
+
+def _no_food_food(m):
+    # food keeps colliding with the scoop and face (conaffinity 1 there) but not with other food
+    m.geom_conaffinity[_food_geoms(m)] = 0
+
+
+# Physics settings whose cost the benchmark can measure (`--variant`); "faithful" is the shipped scene.
+VARIANTS = {
+    "faithful": None,
+    "iterations_1": lambda m: setattr(m.opt, "iterations", 1),
+    "ls_iterations_1": lambda m: setattr(m.opt, "ls_iterations", 1),
+    "elliptic": lambda m: setattr(m.opt, "cone", mujoco.mjtCone.mjCONE_ELLIPTIC),
+    "no_food_food": _no_food_food,
+    "no_contacts": lambda m: setattr(m.opt, "disableflags", m.opt.disableflags | mujoco.mjtDisableBit.mjDSBL_CONTACT),
+}
+
+
+def make_rollout(env, batch: int, steps: int):
+    wrapped = BatchedAutoReset(env)
+
+    def rollout(key):
+        key_reset, key_act = jax.random.split(key)
+        state = wrapped.reset(jax.random.split(key_reset, batch))
+
+        def body(state, key):
+            kr, kh = jax.random.split(key)
+            action = {
+                "robot": jax.random.uniform(kr, (batch, 7), minval=-1, maxval=1),
+                "human": jax.random.uniform(kh, (batch, 4), minval=-1, maxval=1),
+            }
+            state = wrapped.step(state, action)
+            return state, state.reward.mean()
+
+        state, rewards = jax.lax.scan(body, state, jax.random.split(key_act, steps))
+        return rewards.mean()
+
+    return jax.jit(rollout)
+
+
+def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "faithful") -> dict:
+    env = make_env(robot, model_edit=VARIANTS[variant])
+    fn = make_rollout(env, batch, steps)
+    t0 = time.perf_counter()
+    jax.block_until_ready(fn(jax.random.PRNGKey(0)))
+    compile_s = time.perf_counter() - t0
+    times = []
+    for r in range(repeats):
+        t0 = time.perf_counter()
+        jax.block_until_ready(fn(jax.random.PRNGKey(r + 1)))
+        times.append(time.perf_counter() - t0)
+    best = min(times)
+    return {
+        "robot": robot,
+        "variant": variant,
+        "fusion_barrier": mjx_patch.APPLIED,
+        "batch": batch,
+        "steps": steps,
+        "device": jax.devices()[0].device_kind,
+        "compile_s": round(compile_s, 1),
+        "env_steps_per_s": round(batch * steps / best),
+        "physics_steps_per_s": round(5 * batch * steps / best),
+    }
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--robot", nargs="+", default=["jaco"], help=f"robots, or 'all' ({', '.join(ROBOTS)})")
+    p.add_argument("--batch", nargs="+", type=int, default=[1024, 2048, 4096, 8192, 16384])
+    p.add_argument("--steps", type=int, default=100, help="env steps per timed rollout")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--variant", nargs="+", default=["faithful"], choices=list(VARIANTS))
+    p.add_argument("--out", help="append results as JSON lines to this file")
+    args = p.parse_args(argv)
+    robots = list(ROBOTS) if args.robot == ["all"] else args.robot
+    for r in robots:
+        if r not in ROBOTS:
+            p.error(f"unknown robot {r!r}; valid robots: {', '.join(ROBOTS)}")
+    print("| robot | variant | barrier | batch | device | compile (s) | env steps/s |")
+    print("|---|---|---|---|---|---|---|")
+    for robot in robots:
+        for variant in args.variant:
+            for batch in args.batch:
+                res = measure(robot, batch, args.steps, args.repeats, variant)
+                print(
+                    f"| {robot} | {variant} | {res['fusion_barrier']} | {batch} | {res['device']} | "
+                    f"{res['compile_s']} | {res['env_steps_per_s']:,} |",
+                    flush=True,
+                )
+            if args.out:
+                with open(args.out, "a") as f:
+                    f.write(json.dumps(res) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+"""Shared, compiled-once env functions: the CPU MJX path compiles slowly, so every test reuses these."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.join(os.path.dirname(__file__), ".jax_cache"))
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "2")
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import pytest  # noqa: E402
+
+from mjx_assist import ROBOTS, make_env  # noqa: E402
+
+BATCH = 2
+
+
+class Compiled:
+    """An env with jitted, vmapped reset and step (batch of BATCH)."""
+
+    def __init__(self, robot, human="active"):
+        self.env = make_env(robot, human=human)
+        self.reset = jax.jit(jax.vmap(self.env.reset))
+        self.step = jax.jit(jax.vmap(self.env.step))
+
+    def zeros(self, batch=BATCH):
+        return {"robot": jnp.zeros((batch, 7)), "human": jnp.zeros((batch, 4))}
+
+    def start(self, seed=0, batch=BATCH):
+        return self.reset(jax.random.split(jax.random.PRNGKey(seed), batch))
+
+
+_cache: dict = {}
+
+
+def compiled(robot, human="active") -> Compiled:
+    if (robot, human) not in _cache:
+        _cache[(robot, human)] = Compiled(robot, human)
+    return _cache[(robot, human)]
+
+
+@pytest.fixture(scope="session", params=sorted(ROBOTS))
+def robot_env(request) -> Compiled:
+    return compiled(request.param)
+
+
+@pytest.fixture(scope="session")
+def jaco() -> Compiled:
+    return compiled("jaco")
