@@ -201,12 +201,10 @@ def test_spoon_pressed_on_face_gives_force(jaco):
     """Driving the spoon into the face produces spoon-on-person force in the obs and the reward."""
     c, env = jaco, jaco.env
     state = c.start(seed=10)
-    # move the person's head onto the spoon: shift the spoon's target by placing the head joint angles
-    # is not enough, so teleport the food away and push the spoon into the face with IK-free motion:
-    # set the arm to a pose whose spoon lies inside the head sphere.
+    # set the arm (position IK of the spoon site, plain MuJoCo) to a pose whose scoop lies in the face
     from mjx_assist.envs.init_bank import _Arm
 
-    qs = []
+    qs, inside = [], []
     for b in range(BATCH):
         female = bool(state.info["female"][b])
         m = load_model("jaco", "female" if female else "male")
@@ -214,20 +212,22 @@ def test_spoon_pressed_on_face_gives_force(jaco):
         arm.set_base(np.asarray(state.info["base_pos"][b]), -math.pi / 2)
         arm.d.qpos[:] = np.asarray(state.data.qpos[b])
         mujoco.mj_kinematics(m, arm.d)
-        head = arm.d.xpos[m.body("human_head").id] + m.geom_pos[m.geom("human_head").id]
-        q, err, _ = _solve_spoon(arm, m, np.asarray(state.data.qpos[b, env.r_qadr]), head + np.array([0, -0.07, 0]))
+        head_geom = m.geom("human_head").id
+        head = arm.d.geom_xpos[head_geom].copy()
+        # aim the scoop 2 cm inside the face, from the front (-y)
+        goal = head + np.array([0.0, -(m.geom_size[head_geom, 0] - 0.02), 0.0])
+        q, err, _ = _solve_spoon(arm, m, np.asarray(state.data.qpos[b, env.r_qadr]), goal)
         qs.append(q)
+        inside.append(np.linalg.norm(arm.d.site_xpos[m.site("spoon").id] - head) < m.geom_size[head_geom, 0])
+    inside = np.array(inside)
+    assert inside.any(), "the test did not manage to press the spoon into the face"
     qpos = state.data.qpos.at[:, env.r_qadr].set(jnp.asarray(np.array(qs)))
     state = state.replace(data=state.data.replace(qpos=qpos))
     out = c.step(state, c.zeros())
     f_spoon = np.asarray(out.obs["robot"][:, 24])
-    # where the scoop ended inside the head sphere there must be force, elsewhere none
-    m = env.mj_model["male"]
-    head_c = np.asarray(out.data.geom_xpos[:, m.geom("human_head").id])
-    radius = np.where(np.asarray(out.info["female"]), 0.085, 0.092)
-    inside = np.linalg.norm(np.asarray(out.data.site_xpos[:, env.site_spoon]) - head_c, axis=1) < radius
-    assert inside.any(), "the test did not manage to press the spoon into the face"
-    assert (f_spoon[inside] > 0).all(), f_spoon
+    # the face may push the spoon out before the last substep, whose contacts the force reads
+    assert (f_spoon[inside] > 0).any(), f_spoon
+    assert (f_spoon[~inside] == 0).all(), f_spoon
     np.testing.assert_allclose(np.asarray(out.obs["human"][:, 22]), f_spoon)
     np.testing.assert_allclose(np.asarray(out.info["total_force_on_human"]), f_spoon + np.asarray(out.obs["human"][:, 21]), rtol=1e-5)
     expected = -0.01 * np.asarray(out.info["total_force_on_human"])
@@ -363,3 +363,29 @@ def test_static_human_ignores_human_action():
     np.testing.assert_allclose(np.asarray(state.data.qpos[:, c.env.h_qadr]), h0, atol=2e-3)
     # the action penalty counts only the robot's action
     np.testing.assert_allclose(np.asarray(state.metrics["action"]), 0.0)
+
+
+def test_auto_reset_restarts_finished_episodes(jaco):
+    from mjx_assist.envs.wrappers import BatchedAutoReset
+
+    env = BatchedAutoReset(jaco.env)
+    step = jax.jit(env.step)
+    state = jaco.start(seed=18)
+    # jump to the last step of the episode
+    state = state.replace(info={**state.info, "step": jnp.full((BATCH,), EPISODE_STEPS - 1, jnp.int32)})
+    first_obs = np.asarray(state.obs["robot"])
+    out = step(state, jaco.zeros())
+    assert bool(out.done.all())  # the learner still sees this step's done and reward
+    assert (np.asarray(out.info["step"]) == 0).all()  # but the envs have restarted
+    assert (np.asarray(out.info["food_status"]) == 0).all()
+    assert not np.allclose(np.asarray(out.obs["robot"]), first_obs)
+    nxt = step(out, jaco.zeros())
+    assert not bool(nxt.done.any()) and (np.asarray(nxt.info["step"]) == 1).all()
+
+
+def test_render_frame(jaco):
+    state = jax.tree.map(lambda x: x[0], jaco.start(seed=19))
+    frame = jaco.env.render(state, width=160, height=120)
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
+    # a scene, not a blank buffer: many distinct colours
+    assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
