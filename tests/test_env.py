@@ -157,6 +157,7 @@ def test_food_hit_counted_once(jaco):
     out = c.step(state, c.zeros())
     hits = np.asarray(out.metrics["hit"])
     # the female thigh is thinner and lower: the particle only grazes a male one for sure
+    assert (~female).any(), "pick a seed with a male person"
     assert hits[~female].tolist() == [1.0] * int((~female).sum())
     np.testing.assert_allclose(np.asarray(out.metrics["food_hit"]), -hits)
     again = c.step(out, c.zeros())
@@ -165,7 +166,7 @@ def test_food_hit_counted_once(jaco):
 
 def test_reward_terms_by_hand(jaco):
     """Distance, action and end-effector speed against values computed with plain MuJoCo."""
-    c, env = jaco, jaco.env
+    c = jaco
     state = c.start(seed=8)
     key = jax.random.PRNGKey(9)
     a = {"robot": 1.5 * jax.random.normal(key, (BATCH, 7)), "human": jax.random.normal(key, (BATCH, 4))}

@@ -71,8 +71,8 @@ class FeedingEnv:
         self.human_active = human == "active"
         self.weights = weights or reward.RewardWeights()
         self.mj_model = {g: load_model(robot, g) for g in ("male", "female")}
-        for mj in self.mj_model.values():
-            if model_edit is not None:
+        if model_edit is not None:
+            for mj in self.mj_model.values():
                 model_edit(mj)
         m = self.mj_model["male"]
         self.dt = float(m.opt.timestep)
@@ -93,10 +93,10 @@ class FeedingEnv:
             return np.array(m.jnt_qposadr[ids]), np.array(m.jnt_dofadr[ids]), m.jnt_range[ids].T.copy()
 
         self.r_qadr, self.r_dof, (r_lo, r_hi) = jnt(ROBOT_JOINTS)
-        self.h_qadr, self.h_dof, _ = jnt(HUMAN_JOINTS)
+        self.h_qadr, self.h_dof, h_range = jnt(HUMAN_JOINTS)
         self.r_lo, self.r_hi = jnp.asarray(r_lo), jnp.asarray(r_hi)
-        # Human limits differ per episode (the `limits` impairment scales them), so they live in `info`.
-        self.h_range = jnp.asarray(jnt(HUMAN_JOINTS)[2])
+        # The person's limits differ per episode (the `limits` impairment scales them): see info["human_lo"].
+        self.h_range = jnp.asarray(h_range)
         self.act_r = np.array([m.actuator(n).id for n in ROBOT_JOINTS])
         self.act_h = np.array([m.actuator(n).id for n in HUMAN_JOINTS])
         food_j = [m.body(f"food_{i}").jntadr[0] for i in range(NUM_FOOD)]
