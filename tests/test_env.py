@@ -65,12 +65,10 @@ def test_distal_joint_step_response(robot_env):
     for i, s in enumerate(steps):
         q = np.asarray(s.data.qpos[:, c.env.r_qadr[6]])
         np.testing.assert_allclose(q - prev_q, 0.0297, atol=0.003)
-        # the person's head_x from the second step on (the first overshoots by ~15 %, see docs/fidelity.md),
-        # unless the episode drew tremor or the joint is near its limit
+        # the person's head_x too, unless the episode drew tremor or the joint is near its limit
         h = np.asarray(s.data.qpos[:, c.env.h_qadr[1]])
         free = (np.asarray(s.info["impairment"]) != 3) & (np.asarray(s.info["human_hi"][:, 1]) - h0 > 0.1)
-        if i > 0:
-            np.testing.assert_allclose((h - prev_h)[free], 0.0297, atol=0.003)
+        np.testing.assert_allclose((h - prev_h)[free], 0.0297, atol=0.003)
         prev_q, prev_h = q, h
 
 
