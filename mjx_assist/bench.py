@@ -17,6 +17,7 @@ import mujoco
 
 from mjx_assist.envs import ROBOTS, make_env, mjx_patch
 from mjx_assist.envs.wrappers import BatchedAutoReset
+from mjx_assist.rollout import scripted_policy
 
 
 def _food_geoms(m):
@@ -41,17 +42,14 @@ VARIANTS = {
 
 def make_rollout(env, batch: int, steps: int):
     wrapped = BatchedAutoReset(env)
+    policy = scripted_policy("random")
 
     def rollout(key):
         key_reset, key_act = jax.random.split(key)
         state = wrapped.reset(jax.random.split(key_reset, batch))
 
         def body(state, key):
-            kr, kh = jax.random.split(key)
-            action = {
-                "robot": jax.random.uniform(kr, (batch, 7), minval=-1, maxval=1),
-                "human": jax.random.uniform(kh, (batch, 4), minval=-1, maxval=1),
-            }
+            action = policy(state.obs, key)
             state = wrapped.step(state, action)
             return state, state.reward.mean()
 

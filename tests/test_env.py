@@ -388,3 +388,19 @@ def test_render_frame(jaco):
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
     # a scene, not a blank buffer: many distinct colours
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
+
+
+def test_render_video(jaco, tmp_path):
+    import imageio.v2 as imageio
+
+    from mjx_assist.render import write_video
+
+    state = jaco.start(seed=20)
+    frames = []
+    for _ in range(3):
+        state = jaco.step(state, jaco.zeros())
+        frames.append(jaco.env.render(jax.tree.map(lambda x: x[0], state), width=160, height=120))
+    path = tmp_path / "rollout.mp4"
+    write_video(frames, path, fps=10)
+    back = imageio.mimread(str(path))
+    assert len(back) == 3 and back[0].shape == (120, 160, 3)

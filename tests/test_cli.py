@@ -1,0 +1,44 @@
+"""The README's default job and the command-line tools' handling of bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run(*args, timeout=900):
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    return subprocess.run([sys.executable, "-m", *args], cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def test_default_job_zero_policy(tmp_path):
+    out = tmp_path / "summary.json"
+    r = run("mjx_assist.rollout", "--robot", "jaco", "--envs", "2", "--policy", "zero", "--json", str(out))
+    assert r.returncode == 0, r.stderr[-2000:]
+    summary = json.loads(out.read_text())["summary"]
+    # still person and arm: no action penalty, nothing spilled, the return is the distance term
+    assert summary["action"][0] == 0.0 and summary["spilled"][0] == 0.0
+    assert summary["return"][0] == pytest.approx(summary["distance"][0], rel=1e-3)
+    assert -200 < summary["return"][0] < -50
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("mjx_assist.bench", "--robot", "kuka"), "unknown robot 'kuka'; valid robots: pr2, jaco, baxter, sawyer"),
+        (("mjx_assist.rollout", "--robot", "kuka"), "invalid choice: 'kuka'"),
+        (("mjx_assist.rollout", "--envs", "0"), "--envs must be at least 1"),
+        (("mjx_assist.render", "--robot", "kuka"), "unknown robot 'kuka'"),
+    ],
+)
+def test_bad_arguments_one_line_error(args, message):
+    r = run(*args, timeout=120)
+    assert r.returncode == 2
+    assert message in r.stderr
+    assert "Traceback" not in r.stderr
