@@ -122,6 +122,37 @@ def test_food_eaten_at_mouth_with_speed_term(jaco):
     assert float(again.metrics["eaten"].sum()) == 0.0 and float(again.metrics["food"].sum()) == 0.0
 
 
+def test_food_eaten_when_scoop_brought_to_mouth(jaco):
+    """Put the arm (IK) so the scoop is just in front of the mouth, food riding along in the scoop: eaten."""
+    from mjx_assist.envs.init_bank import _Arm
+
+    c, env = jaco, jaco.env
+    state = c.start(seed=21)
+    qs, food = [], []
+    for b in range(BATCH):
+        m = load_model("jaco", "female" if bool(state.info["female"][b]) else "male")
+        arm = _Arm(m, env.spec)
+        arm.set_base(np.asarray(state.info["base_pos"][b]), -math.pi / 2)
+        arm.d.qpos[:] = np.asarray(state.data.qpos[b])
+        mujoco.mj_kinematics(m, arm.d)
+        spoon = m.site("spoon").id
+        pos0, rot0 = arm.d.site_xpos[spoon].copy(), arm.d.site_xmat[spoon].reshape(3, 3).copy()
+        local = (np.asarray(state.data.xpos[b, env.food_body]) - pos0) @ rot0
+        mouth = arm.d.site_xpos[m.site("mouth").id].copy()
+        q, err, _ = _solve_spoon(arm, m, np.asarray(state.data.qpos[b, env.r_qadr]), mouth + np.array([0, -0.015, -0.005]))
+        assert err < 0.005, err
+        rot1 = arm.d.site_xmat[spoon].reshape(3, 3)
+        qs.append(q)
+        food.append(arm.d.site_xpos[spoon] + local @ rot1.T)
+    qpos = state.data.qpos.at[:, env.r_qadr].set(jnp.asarray(np.array(qs)))
+    state = _set_food(state.replace(data=state.data.replace(qpos=qpos)), env, jnp.asarray(np.array(food)))
+    out = c.step(state, c.zeros())
+    eaten = np.asarray(out.metrics["eaten"])
+    assert (eaten >= 6).all(), eaten
+    np.testing.assert_allclose(np.asarray(out.metrics["food"]), 20.0 * eaten - 5.0 * np.asarray(out.metrics["spilled"]))
+    assert (np.asarray(out.info["task_success"]) == 1.0).all()
+
+
 def test_food_spilled_when_spoon_turned_over(jaco):
     c, env = jaco, jaco.env
     state = c.start(seed=6)
