@@ -2,7 +2,7 @@
 
 Arrays are time-major, [T, B]. `done[t]` marks that the episode ended after step t; because feeding
 episodes only end by the 200-step time limit, the value after the last step is bootstrapped from
-`last_value[t]` (the value of the final observation), not set to zero (Spinning Up's `finish_path`).
+`final_values[t]` (the value of the final observation), not set to zero (Spinning Up's `finish_path`).
 """
 
 from __future__ import annotations

@@ -3,15 +3,10 @@
 from mjx_assist.envs.feeding import EPISODE_STEPS, FeedingEnv, FeedingState
 from mjx_assist.envs.robots import ROBOTS
 
-HUMAN_MODES = ("active", "static")
-
 
 def make_env(robot: str, human: str = "active", **kwargs) -> FeedingEnv:
-    """The feeding env for `robot` (one of ROBOTS). human="static" ignores the person's action."""
-    if robot not in ROBOTS:
-        raise ValueError(f"unknown robot {robot!r}; valid robots: {', '.join(ROBOTS)}")
-    if human not in HUMAN_MODES:
-        raise ValueError(f"unknown human mode {human!r}; valid: {', '.join(HUMAN_MODES)}")
+    """The feeding env for `robot` (one of ROBOTS). human="static" ignores the person's action.
+    Unknown names raise a one-line ValueError listing the valid ones (checked by FeedingEnv)."""
     return FeedingEnv(robot, human=human, **kwargs)
 
 

@@ -33,6 +33,7 @@ TASK_SUCCESS_FRACTION = 0.75
 HEAD_INIT_RANGE = math.radians(30.0)
 TREMOR_RANGE = math.radians(20.0)
 IMPAIRMENTS = ("none", "limits", "weakness", "tremor")
+HUMAN_MODES = ("active", "static")
 # Food status codes.
 IN_PLAY, EATEN, SPILLED = 0, 1, 2
 
@@ -64,8 +65,8 @@ class FeedingEnv:
     ):
         """`model_edit(mj_model)`, if given, changes both compiled scenes in place before they go to MJX
         (the benchmark uses it to measure what each physics setting costs)."""
-        if human not in ("active", "static"):
-            raise ValueError(f"unknown human mode {human!r}; valid: active, static")
+        if human not in HUMAN_MODES:
+            raise ValueError(f"unknown human mode {human!r}; valid: {', '.join(HUMAN_MODES)}")
         self.robot = robot
         self.spec = robot_spec(robot)
         self.human_active = human == "active"
