@@ -11,16 +11,19 @@ import jax
 import jax.numpy as jnp
 
 
+def _next_values(values, dones, final_values, bootstrap):
+    next_values = jnp.concatenate([values[1:], bootstrap[None]], axis=0)
+    return jnp.where(dones, final_values, next_values)
+
+
 def gae(rewards, values, dones, final_values, bootstrap, gamma: float, lam: float):
-    """Advantages and rewards-to-go targets.
+    """GAE(λ) advantages [T, B].
 
     rewards, values, dones: [T, B]. final_values: [T, B], the value of the observation reached after step
-    t (used where the episode ended at t, and for the last step of the batch). bootstrap: [B], the value
-    of the observation after the batch's last step. Returns (advantages [T, B], value targets [T, B]).
+    t (used where the episode ended at t). bootstrap: [B], the value of the observation after the batch's
+    last step (an episode cut by the end of the batch).
     """
-    next_values = jnp.concatenate([values[1:], bootstrap[None]], axis=0)
-    next_values = jnp.where(dones, final_values, next_values)
-    deltas = rewards + gamma * next_values - values
+    deltas = rewards + gamma * _next_values(values, dones, final_values, bootstrap) - values
 
     def back(carry, x):
         delta, done = x
@@ -28,7 +31,20 @@ def gae(rewards, values, dones, final_values, bootstrap, gamma: float, lam: floa
         return carry, carry
 
     _, adv = jax.lax.scan(back, jnp.zeros_like(bootstrap), (deltas, dones), reverse=True)
-    return adv, adv + values
+    return adv
+
+
+def rewards_to_go(rewards, dones, final_values, bootstrap, gamma: float):
+    """Spinning Up's value targets [T, B]: discounted rewards-to-go, bootstrapped with the critic's value
+    where an episode was truncated (by the time limit: `final_values`; by the batch end: `bootstrap`)."""
+
+    def back(carry, x):
+        reward, done, final = x
+        carry = reward + gamma * jnp.where(done, final, carry)
+        return carry, carry
+
+    _, ret = jax.lax.scan(back, bootstrap, (rewards, dones, final_values), reverse=True)
+    return ret
 
 
 def normalise(x, eps: float = 1e-8):

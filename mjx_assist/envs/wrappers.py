@@ -20,7 +20,14 @@ class BatchedAutoReset:
         return jax.vmap(self.env.reset)(keys)
 
     def step(self, state, action):
+        return self.step_with_final(state, action)[0]
+
+    def step_with_final(self, state, action):
+        """(next state, stepped state): the second is the state the step reached, before any reset
+        replaced it. Learners bootstrap their value targets from its observation where an episode was cut
+        by the time limit, and read the finished episode's info (task success) from it."""
         state = jax.vmap(self.env.step)(state, action)
+        stepped = state
 
         def reset_done(state):
             keys = jax.vmap(lambda k, t: jax.random.fold_in(k, t))(state.info["key"], state.info["step"])
@@ -29,7 +36,7 @@ class BatchedAutoReset:
             mixed = jax.tree.map(lambda f, s: _where(state.done, f, s), fresh, state)
             return mixed.replace(reward=state.reward, done=state.done, metrics=state.metrics)
 
-        return jax.lax.cond(jnp.any(state.done), reset_done, lambda s: s, state)
+        return jax.lax.cond(jnp.any(state.done), reset_done, lambda s: s, state), stepped
 
     def __getattr__(self, name):
         return getattr(self.env, name)

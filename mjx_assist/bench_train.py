@@ -1,0 +1,88 @@
+"""End-to-end training throughput: env steps per second of whole epochs (rollout of both agents, GAE, and
+every agent's update), against the number of environments, per method.
+
+    python -m mjx_assist.bench_train --robot jaco --method ppo-ppo ppo-lppo ppo-lppo-adv --num-envs 1024 4096
+
+Every configuration is compiled first (concurrently, in threads), then each is timed alone: one warm-up
+call, then `--repeats` calls of `--epochs` epochs; the best call counts. Prints a markdown table and, with
+`--out`, JSON lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import jax
+import jax.numpy as jnp
+
+from mjx_assist.agents.methods import METHODS
+from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
+from mjx_assist.envs import ROBOTS
+from mjx_assist.training import Trainer
+
+
+def prepare(robot, method, preset, num_envs, steps_per_env, epochs):
+    run = {"num_envs": num_envs, "log_every": epochs, "checkpoint_every": epochs}
+    if steps_per_env:
+        run["steps_per_env"] = steps_per_env
+    cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot), **run)
+    trainer = Trainer(cfg)
+    carry = trainer.init(cfg.run.seed)
+    t0 = time.perf_counter()
+    compiled = trainer.run.lower(carry, jnp.int32(epochs)).compile()
+    return cfg, compiled, carry, time.perf_counter() - t0
+
+
+def measure(cfg, compiled, carry, epochs, repeats):
+    carry, m = compiled(carry, jnp.int32(epochs))  # warm-up
+    jax.block_until_ready(m)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        carry, m = compiled(carry, jnp.int32(epochs))
+        jax.block_until_ready(m)
+        best = min(best, time.perf_counter() - t0)
+    return epochs * cfg.steps_per_epoch / best, best / epochs
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--robot", default="jaco")
+    p.add_argument("--method", nargs="+", default=["ppo-lppo-adv"])
+    p.add_argument("--preset", default="fast")
+    p.add_argument("--num-envs", type=int, nargs="+", default=[2048])
+    p.add_argument("--steps-per-env", type=int, help="default: the preset's")
+    p.add_argument("--epochs", type=int, default=2, help="epochs per timed call")
+    p.add_argument("--repeats", type=int, default=2)
+    p.add_argument("--out", help="append JSON lines here")
+    args = p.parse_args(argv)
+    for flag, values, valid in (("robot", [args.robot], ROBOTS), ("method", args.method, METHODS),
+                                ("preset", [args.preset], PRESETS)):
+        for v in values:
+            if v not in valid:
+                p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
+    if min(args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
+        p.error("--num-envs, --epochs and --repeats must be at least 1")
+    jobs = [(m, n) for m in args.method for n in args.num_envs]
+    with ThreadPoolExecutor(max_workers=len(jobs)) as pool:
+        prepared = list(pool.map(lambda j: prepare(args.robot, j[0], args.preset, j[1], args.steps_per_env,
+                                                   args.epochs), jobs))
+    device = jax.devices()[0].device_kind
+    print(f"| method | envs | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
+    print("|---|---|---|---|---|---|")
+    for (method, n), (cfg, compiled, carry, compile_s) in zip(jobs, prepared):
+        sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
+        print(f"| {method} | {n} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |", flush=True)
+        if args.out:
+            with open(args.out, "a") as f:
+                f.write(json.dumps({"robot": args.robot, "method": method, "preset": args.preset, "num_envs": n,
+                                    "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
+                                    "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
+                                    "backend": jax.default_backend()}) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,182 @@
+"""The frozen config tree of a training run: env, algorithm, run. `TrainConfig.preset("fast")` and
+`TrainConfig.preset("paper")` give the two documented starting points; `dataclasses.replace` (or
+`cfg.with_run(...)`) derives variants. Every field is validated once, in `TrainConfig.__post_init__`, with a
+one-line ValueError that names the field and the valid values.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+
+from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES
+from mjx_assist.envs.robots import ROBOTS
+
+PRESETS = ("fast", "paper")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    robot: str = "jaco"
+    """Caregiver robot: pr2, jaco, baxter or sawyer."""
+    human: str = "active"
+    """"active": the care-receiver is an agent; "static": its head holds still (its action is ignored)."""
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """Spinning Up's PPO, used by both agents (the receiver's LPPO adds `LatentConfig`)."""
+
+    hidden: tuple[int, ...] = (64, 64)
+    """Hidden units of the tanh MLPs of a plain PPO agent's policy and value."""
+    pi_lr: float = 3e-4
+    """Adam learning rate of the policy."""
+    vf_lr: float = 1e-3
+    """Adam learning rate of the value function."""
+    gamma: float = 0.99
+    """Discount."""
+    lam: float = 0.95
+    """GAE λ."""
+    clip_ratio: float = 0.2
+    """PPO clip range of the probability ratio."""
+    target_kl: float = 0.01
+    """Policy steps stop early once the approximate KL to the rollout policy exceeds 1.5 × target_kl."""
+    train_pi_iters: int = 80
+    """Most full-batch policy gradient steps per epoch."""
+    train_v_iters: int = 80
+    """Full-batch value steps per epoch."""
+    log_std_init: float = -0.5
+    """Initial state-independent log standard deviation of the Gaussian policy."""
+
+
+@dataclass(frozen=True)
+class LatentConfig:
+    """LPPO's latent-conditioned receiver and adversarial style sampling."""
+
+    latent_dim: int = 2
+    """Dimension of the receiver's style z ~ U(-1, 1)^d, fixed for an episode."""
+    hidden: tuple[int, ...] = (128, 64)
+    """Hidden units of the LPPO receiver's policy and value (inputs: observation and z)."""
+    alpha: float = 0.2
+    """Weight of the mutual-information term α · E[log q(z | s, a)] in the receiver's policy objective."""
+    posterior_hidden: tuple[int, ...] = (128, 64)
+    """Hidden units of the posterior q(z | s, a), a diagonal Gaussian."""
+    posterior_lr: float = 1e-3
+    """Adam learning rate of the posterior."""
+    train_q_iters: int = 80
+    """Full-batch maximum-likelihood steps of the posterior per epoch."""
+    epsilon: float = 0.5
+    """Probability that an episode's z is chosen adversarially (ppo-lppo-adv only)."""
+    candidates: int = 64
+    """M: uniform candidates among which the adversary takes the lowest mean receiver value."""
+    value_states: int = 128
+    """Receiver states drawn (with replacement) from the latest epoch, over which the adversary averages
+    V_r(s, z)."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    seed: int = 0
+    """Base seed; seed i of a multi-seed run uses seed + i."""
+    num_seeds: int = 1
+    """Independent runs trained together in one process (vmapped)."""
+    total_steps: int = 6_000_000
+    """Env steps per seed (both agents act in each), rounded up to whole epochs."""
+    num_envs: int = 2048
+    """Parallel environments per seed."""
+    steps_per_env: int = 25
+    """Steps each environment takes per epoch; an epoch is num_envs × steps_per_env env steps."""
+    log_every: int = 1
+    """Epochs per jitted call; metrics and progress are reported after each call."""
+    checkpoint_every: int = 10
+    """Epochs between checkpoints (a final one is always written); a multiple of log_every."""
+    run_dir: str = "runs/default"
+    """Where checkpoints, config.json, metrics.csv and the learning-curve PNG go."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    method: str = "ppo-lppo-adv"
+    """Learner pairing, a key of mjx_assist.agents.methods.METHODS (ppo-ppo, ppo-lppo, ppo-lppo-adv)."""
+    env: EnvConfig = field(default_factory=EnvConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    latent: LatentConfig = field(default_factory=LatentConfig)
+    run: RunConfig = field(default_factory=RunConfig)
+
+    def __post_init__(self):
+        from mjx_assist.agents.methods import METHODS
+
+        _choice("method", self.method, METHODS)
+        _choice("env.robot", self.env.robot, ROBOTS)
+        _choice("env.human", self.env.human, HUMAN_MODES)
+        p, z, r = self.ppo, self.latent, self.run
+        for name, value in [("ppo.pi_lr", p.pi_lr), ("ppo.vf_lr", p.vf_lr), ("ppo.target_kl", p.target_kl),
+                            ("ppo.clip_ratio", p.clip_ratio), ("latent.posterior_lr", z.posterior_lr)]:
+            _check(value > 0, f"{name} must be positive, got {value}")
+        for name, value in [("ppo.gamma", p.gamma), ("ppo.lam", p.lam), ("latent.epsilon", z.epsilon)]:
+            _check(0 <= value <= 1, f"{name} must be in [0, 1], got {value}")
+        _check(z.alpha >= 0, f"latent.alpha must be non-negative, got {z.alpha}")
+        for name, value in [("ppo.train_pi_iters", p.train_pi_iters), ("ppo.train_v_iters", p.train_v_iters),
+                            ("latent.train_q_iters", z.train_q_iters), ("latent.latent_dim", z.latent_dim),
+                            ("latent.candidates", z.candidates), ("latent.value_states", z.value_states),
+                            ("run.num_seeds", r.num_seeds), ("run.total_steps", r.total_steps),
+                            ("run.num_envs", r.num_envs), ("run.steps_per_env", r.steps_per_env),
+                            ("run.log_every", r.log_every), ("run.checkpoint_every", r.checkpoint_every)]:
+            _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
+        for name, hidden in [("ppo.hidden", p.hidden), ("latent.hidden", z.hidden),
+                             ("latent.posterior_hidden", z.posterior_hidden)]:
+            _check(len(hidden) > 0 and all(isinstance(h, int) and h > 0 for h in hidden),
+                   f"{name} must be positive integers, got {hidden!r}")
+        _check(r.checkpoint_every % r.log_every == 0,
+               f"run.checkpoint_every ({r.checkpoint_every}) must be a multiple of run.log_every ({r.log_every})")
+
+    # ------------------------------------------------------------------------------------- derived sizes
+    @property
+    def steps_per_epoch(self) -> int:
+        return self.run.num_envs * self.run.steps_per_env
+
+    @property
+    def num_epochs(self) -> int:
+        return -(-self.run.total_steps // self.steps_per_epoch)
+
+    # -------------------------------------------------------------------------------------- constructors
+    @classmethod
+    def preset(cls, name: str = "fast", **overrides) -> TrainConfig:
+        """`fast`: thousands of envs, short per-env segments (GPU). `paper`: 4000 steps per epoch as in the
+        paper (20 envs × one 200-step episode each, the batch Spinning Up collects with one env).
+        `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...)."""
+        _choice("preset", name, PRESETS)
+        run_fields = {f.name for f in dataclasses.fields(RunConfig)}
+        run_kw = {k: overrides.pop(k) for k in list(overrides) if k in run_fields}
+        if name == "paper":
+            run_kw = {"num_envs": 20, "steps_per_env": EPISODE_STEPS, "checkpoint_every": 50,
+                      "log_every": 10, **run_kw}
+        unknown = set(overrides) - {f.name for f in dataclasses.fields(cls)}
+        _check(not unknown, f"unknown config fields: {', '.join(sorted(unknown))}")
+        return cls(run=RunConfig(**run_kw), **overrides)
+
+    def with_run(self, **kw) -> TrainConfig:
+        return dataclasses.replace(self, run=dataclasses.replace(self.run, **kw))
+
+    def to_json(self) -> str:
+        return json.dumps(dataclasses.asdict(self), indent=1)
+
+    @classmethod
+    def from_json(cls, text: str) -> TrainConfig:
+        d = json.loads(text)
+        parts = {"env": EnvConfig, "ppo": PPOConfig, "latent": LatentConfig, "run": RunConfig}
+        kw = {}
+        for name, part in parts.items():
+            values = d.get(name, {})
+            kw[name] = part(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+        return cls(method=d["method"], **kw)
+
+
+def _choice(name, value, valid):
+    _check(value in valid, f"unknown {name} {value!r}; valid: {', '.join(valid)}")
+
+
+def _check(ok, message):
+    if not ok:
+        raise ValueError(message)

@@ -1,0 +1,213 @@
+"""`train(cfg)`: the jitted training loop of a two-agent method and the Python driver around it.
+
+The hot loop is one jitted function, `Trainer.run(carry, n)`, that runs n epochs in a loop; an epoch is a
+`lax.scan` rollout of both agents followed by each agent's update. The driver calls it repeatedly and, on
+the host between calls, reports progress, appends metrics to CSV and writes checkpoints. The carry holds
+everything a run needs (parameters, optimiser states, env states, latents, keys), so a run resumed from a
+checkpoint continues exactly as if it had not stopped.
+"""
+
+from __future__ import annotations
+
+import pathlib
+import time
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from flax import struct
+
+from mjx_assist import checkpoint as ckpt_lib
+from mjx_assist.agents.advantages import gae, normalise, rewards_to_go
+from mjx_assist.agents.methods import METHODS, make_learners
+from mjx_assist.agents.rollout import AGENTS, RolloutCarry, make_latent_sampler, make_rollout, split_seeds
+from mjx_assist.config import TrainConfig
+from mjx_assist.envs import make_env
+from mjx_assist.envs import reward as reward_lib
+from mjx_assist.envs.wrappers import BatchedAutoReset
+
+EPISODE_TERMS = (*reward_lib.TERMS, "eaten", "spilled", "hit")
+
+
+@struct.dataclass
+class TrainCarry:
+    agents: dict[str, Any]  # AgentState per agent, leaves [S, ...]
+    rollout: RolloutCarry
+    epoch: jax.Array  # epochs done
+
+
+class Trainer:
+    """The compiled pieces of one configuration: `init(seed) -> carry`, `run(carry, n) -> (carry, metrics)`
+    with metrics of shape [cfg.run.log_every, S] (the first n rows are this call's epochs)."""
+
+    def __init__(self, cfg: TrainConfig, env=None):
+        self.cfg = cfg
+        self.env = env if env is not None else make_env(cfg.env.robot, human=cfg.env.human)
+        self.wrapped = BatchedAutoReset(self.env)
+        self.learners = make_learners(cfg, self.env.obs_size, self.env.action_size)
+        method = METHODS[cfg.method]
+        self.num_seeds, self.num_envs = cfg.run.num_seeds, cfg.run.num_envs
+        self.terms = tuple(k for k in EPISODE_TERMS if k in self._metric_keys())
+        self.sample_latents = make_latent_sampler(self.learners["human"], cfg.latent, method.adversarial)
+        self.rollout = make_rollout(self.wrapped, self.learners, self.sample_latents, self.num_seeds,
+                                    cfg.run.steps_per_env, self.terms)
+        self.init = jax.jit(self._init)
+        self.run = jax.jit(self._run, donate_argnums=0)
+
+    def _metric_keys(self):
+        state = jax.eval_shape(self.env.reset, jax.random.PRNGKey(0))
+        return set(state.metrics)
+
+    # ------------------------------------------------------------------------------------------------ init
+    def _init(self, seed):
+        S, B = self.num_seeds, self.num_envs
+        seed_keys = jax.vmap(jax.random.PRNGKey)(seed + jnp.arange(S))
+        keys = jax.vmap(lambda k: jax.random.split(k, 5))(seed_keys)
+        k_robot, k_human, k_env, k_states, k_run = (keys[:, i] for i in range(5))
+        agents = {
+            "robot": jax.vmap(self.learners["robot"].init)(k_robot),
+            "human": jax.vmap(self.learners["human"].init)(k_human),
+        }
+        env_keys = jax.vmap(lambda k: jax.random.split(k, B))(k_env).reshape(S * B, -1)
+        env = self.wrapped.reset(env_keys)
+        obs_h = split_seeds(env.obs["human"], S)
+        states = self._pick_states(k_states, obs_h.reshape(S, B, 1, -1))
+        k_z, k_run = jax.vmap(jax.random.split, out_axes=1)(k_run)
+        z = self.sample_latents(k_z, agents["human"].params, states, B)
+        episode = {k: jnp.zeros((S, B)) for k in ("return", *self.terms)}
+        rollout = RolloutCarry(env=env, z=z, value_states=states, episode=episode, key=k_run)
+        return TrainCarry(agents=agents, rollout=rollout, epoch=jnp.zeros((), jnp.int32))
+
+    def _pick_states(self, keys, obs):
+        """[S, N, o]: N receiver observations drawn from obs [S, T, B, o] of each seed."""
+        n = self.cfg.latent.value_states
+
+        def one(key, o):
+            o = o.reshape(-1, o.shape[-1])
+            return o[jax.random.randint(key, (n,), 0, o.shape[0])]
+
+        return jax.vmap(one)(keys, obs)
+
+    # ----------------------------------------------------------------------------------------------- epoch
+    def _epoch(self, carry: TrainCarry):
+        params = {a: carry.agents[a].params for a in AGENTS}
+        rollout, traj, stats = self.rollout(carry.rollout, params)
+        keys = jax.vmap(lambda k: jax.random.split(k, 4))(rollout.key)
+        key_next, k_states, k_robot, k_human = (keys[:, i] for i in range(4))
+
+        # the value of the observation after the last step bootstraps episodes cut by the epoch's end
+        obs = {a: split_seeds(rollout.env.obs[a], self.num_seeds) for a in AGENTS}
+        bootstrap = {
+            "robot": jax.vmap(self.learners["robot"].value)(params["robot"], obs["robot"],
+                                                              jnp.zeros(rollout.z.shape[:2] + (0,))),
+            "human": jax.vmap(self.learners["human"].value)(params["human"], obs["human"], rollout.z),
+        }
+        seed_major = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), traj)  # [S, T, B, ...]
+        agents, metrics = {}, {}
+        # the receiver first, then the caregiver, on the same rollouts (the order of the paper's loop)
+        for agent, key in (("human", k_human), ("robot", k_robot)):
+            learner = self.learners[agent]
+            update = jax.vmap(lambda st, tr, boot, k, a=agent, lrn=learner: self._update_agent(lrn, a, st, tr, boot, k))
+            agents[agent], m = update(carry.agents[agent], seed_major, bootstrap[agent], key)
+            metrics.update({f"train/{agent}/{k}": v for k, v in m.items()})
+        states = self._pick_states(k_states, seed_major["obs"]["human"])
+        rollout = rollout.replace(value_states=states, key=key_next)
+
+        episodes = stats["episodes"]
+        metrics["train/episodes"] = episodes
+        for k in ("return", "task_success", *self.terms):
+            metrics[f"train/episode_{k}"] = jnp.where(episodes > 0, stats[k] / jnp.maximum(episodes, 1.0), jnp.nan)
+        return TrainCarry(agents=agents, rollout=rollout, epoch=carry.epoch + 1), metrics
+
+    def _update_agent(self, learner, agent, state, traj, bootstrap, key):
+        """One seed: traj leaves [T, B, ...]."""
+        p = self.cfg.ppo
+        z = traj["z"] if agent == "human" else jnp.zeros(traj["z"].shape[:2] + (0,))
+        adv = gae(traj["reward"], traj["value"][agent], traj["done"], traj["final_value"][agent], bootstrap,
+                  p.gamma, p.lam)
+        ret = rewards_to_go(traj["reward"], traj["done"], traj["final_value"][agent], bootstrap, p.gamma)
+        flat = lambda x: x.reshape((x.shape[0] * x.shape[1],) + x.shape[2:])
+        batch = {
+            "obs": flat(traj["obs"][agent]),
+            "z": flat(z),
+            "action": flat(traj["action"][agent]),
+            "logp": flat(traj["logp"][agent]),
+            "adv": normalise(flat(adv)),
+            "ret": flat(ret),
+        }
+        return learner.update(state, batch, key)
+
+    def _run(self, carry: TrainCarry, n):
+        shapes = jax.eval_shape(self._epoch, carry)[1]
+        buffer = jax.tree.map(lambda s: jnp.full((self.cfg.run.log_every,) + s.shape, jnp.nan, s.dtype), shapes)
+
+        def body(i, state):
+            carry, buffer = state
+            carry, metrics = self._epoch(carry)
+            buffer = jax.tree.map(lambda b, m: b.at[i].set(m), buffer, metrics)
+            return carry, buffer
+
+        return jax.lax.fori_loop(0, n, body, (carry, buffer))
+
+
+# ------------------------------------------------------------------------------------------------- driver
+def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resume: bool = False) -> dict:
+    """Run a whole training run; return {"metrics": final epoch's metrics (mean over seeds), "checkpoint":
+    path of the last checkpoint, "run_dir": ..., "epochs": ...}.
+
+    cfg.run.run_dir receives config.json, metrics.csv, learning_curve.png and checkpoints/. A run dir that
+    already holds a run is never overwritten: pass resume=True (then cfg must equal the stored config,
+    except for run.total_steps, which may grow) or choose another. progress_fn(env_steps, metrics) is
+    called on the host after every jitted call. `env` replaces the feeding env by any env with its
+    interface (reset, step, obs_size, action_size); used by the tests' probe task.
+    """
+    from mjx_assist import run_log
+
+    run_dir = pathlib.Path(cfg.run.run_dir)
+    store = ckpt_lib.Checkpoints(run_dir)
+    if resume:
+        stored = ckpt_lib.read_config(run_dir)
+        if stored.with_run(total_steps=cfg.run.total_steps) != cfg:
+            raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
+        if store.latest_step() is None:
+            raise ValueError(f"no checkpoint in {run_dir} to resume from")
+    elif store.latest_step() is not None or (run_dir / "config.json").exists():
+        raise ValueError(f"{run_dir} already holds a run; resume it (--resume {run_dir}) or choose another run dir")
+
+    trainer = Trainer(cfg, env)
+    carry = trainer.init(cfg.run.seed)
+    if resume:
+        carry = store.restore(carry)
+    else:
+        ckpt_lib.write_config(run_dir, cfg)
+    epoch = int(carry.epoch)
+    log = run_log.RunLog(run_dir, keep_epochs=epoch)
+    steps_per_epoch = cfg.steps_per_epoch
+    compile_s = None
+    last = None
+    while epoch < cfg.num_epochs:
+        n = min(cfg.run.log_every, cfg.num_epochs - epoch)
+        t0 = time.perf_counter()
+        if compile_s is None:
+            compiled = trainer.run.lower(carry, jnp.int32(n)).compile()
+            compile_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+        carry, metrics = compiled(carry, jnp.int32(n))
+        metrics = jax.device_get(metrics)
+        seconds = time.perf_counter() - t0
+        rows = {k: np.asarray(v)[:n] for k, v in metrics.items()}
+        sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
+        log.append(epoch, steps_per_epoch, rows, sps)
+        epoch += n
+        last = {k: float(np.nanmean(v[-1])) for k, v in rows.items()}
+        last.update({"perf/sps": sps, "perf/compile_s": compile_s})
+        if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
+            store.save(epoch, carry, cfg)
+        if progress_fn is not None:
+            progress_fn(epoch * steps_per_epoch, last)
+    log.close()
+    log.plot()
+    return {"metrics": last, "checkpoint": str(store.path(store.latest_step())), "run_dir": str(run_dir),
+            "epochs": epoch}

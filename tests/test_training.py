@@ -1,0 +1,108 @@
+"""train(cfg) on the probe task: LPPO's latent-dependent behaviour, checkpoints, resume, bad run dirs."""
+
+from __future__ import annotations
+
+import csv
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from probe_env import ProbeEnv
+
+from mjx_assist.agents.methods import METHODS
+from mjx_assist.checkpoint import CheckpointError, Checkpoints
+from mjx_assist.config import LatentConfig, TrainConfig
+from mjx_assist.training import Trainer, train
+
+CORNERS = jnp.array([[-0.9, -0.9], [-0.9, 0.9], [0.9, -0.9], [0.9, 0.9]])
+
+
+def probe_cfg(tmp_path, name="run", **kw):
+    run = {"num_envs": 8, "steps_per_env": 10, "total_steps": 8 * 10 * 4, "log_every": 2, "checkpoint_every": 2,
+           "run_dir": str(tmp_path / name)}
+    run.update({k: kw.pop(k) for k in list(kw) if k in run or k == "num_seeds"})
+    return TrainConfig.preset("fast", **run, **kw)
+
+
+def corner_spread(alpha):
+    cfg = TrainConfig.preset("fast", method="ppo-lppo", latent=LatentConfig(alpha=alpha), num_envs=32,
+                             steps_per_env=10, total_steps=32 * 10 * 30, log_every=30, checkpoint_every=30)
+    trainer = Trainer(cfg, ProbeEnv())
+    carry, metrics = trainer.run(trainer.init(0), jnp.int32(30))
+    params = jax.tree.map(lambda x: x[0], carry.agents["human"].params)
+    obs = jnp.tile(jnp.array([[0.5, 0.0, 0.0]]), (4, 1))
+    mean, _ = trainer.learners["human"].distribution(params, obs, CORNERS)
+    d = np.linalg.norm(np.asarray(mean)[:, None] - np.asarray(mean)[None], axis=-1)
+    return d[np.triu_indices(4, 1)].min(), float(metrics["train/human/posterior_ll"][-1, 0])
+
+
+def test_lppo_behaviour_differs_with_latent():
+    # The probe's reward gives the receiver no reason to depend on z; only the α·log q(z|s,a) term does.
+    spread, ll = corner_spread(0.2)
+    spread0, ll0 = corner_spread(0.0)
+    # with the MI term every pair of corner styles acts differently by more than two policy std (≈0.6 each),
+    # and by far more than the dependence on z that the random initialisation leaves without it
+    assert spread > max(1.2, 2.5 * spread0), (spread, spread0)
+    # and only then can the posterior tell the styles apart
+    assert ll > 0.0 > ll0, (ll, ll0)
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_every_method_trains_and_checkpoints(tmp_path, method):
+    cfg = probe_cfg(tmp_path, method=method, num_seeds=2)
+    out = train(cfg, env=ProbeEnv())
+    assert out["epochs"] == 4 and out["checkpoint"].endswith("checkpoints/4")
+    with open(tmp_path / "run" / "metrics.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [(int(r["epoch"]), int(r["seed"])) for r in rows] == [(e, s) for e in range(1, 5) for s in range(2)]
+    returns = np.array([float(r["train/episode_return"]) for r in rows]).reshape(4, 2)
+    assert np.all(np.isfinite(returns)) and not np.allclose(returns[:, 0], returns[:, 1])  # seeds differ
+    assert (tmp_path / "run" / "learning_curve.png").stat().st_size > 1000
+    lppo = METHODS[method].human == "lppo"
+    assert ("train/human/posterior_ll" in rows[0]) == lppo
+
+
+class Interrupt(Exception):
+    pass
+
+
+def test_resume_gives_the_same_result_as_an_uninterrupted_run(tmp_path):
+    full = train(probe_cfg(tmp_path, "full", method="ppo-lppo-adv"), env=ProbeEnv())
+
+    cfg = probe_cfg(tmp_path, "cut", method="ppo-lppo-adv")
+
+    def stop_after_first_checkpoint(steps, metrics):
+        raise Interrupt  # like Ctrl-C, after the checkpoint of epoch 2
+
+    with pytest.raises(Interrupt):
+        train(cfg, env=ProbeEnv(), progress_fn=stop_after_first_checkpoint)
+    assert Checkpoints(tmp_path / "cut").latest_step() == 2
+    with pytest.raises(ValueError, match="already holds a run"):
+        train(cfg, env=ProbeEnv())  # never overwrites
+    resumed = train(cfg, env=ProbeEnv(), resume=True)
+    assert resumed["epochs"] == full["epochs"] == 4
+
+    trainer = Trainer(cfg, ProbeEnv())
+    like = trainer.init(0)
+    a = Checkpoints(tmp_path / "full").restore(like)
+    b = Checkpoints(tmp_path / "cut").restore(like)
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    strip = lambda p: [r[:3] + r[4:] for r in csv.reader(p.read_text().splitlines())]
+    assert strip(tmp_path / "full" / "metrics.csv") == strip(tmp_path / "cut" / "metrics.csv")
+
+
+def test_resume_refuses_missing_corrupt_or_different(tmp_path):
+    cfg = probe_cfg(tmp_path, method="ppo-ppo")
+    with pytest.raises(CheckpointError, match="is not a run directory"):
+        train(cfg, env=ProbeEnv(), resume=True)
+    train(cfg, env=ProbeEnv())
+    with pytest.raises(ValueError, match="config differs"):
+        train(cfg.with_run(num_envs=4), env=ProbeEnv(), resume=True)
+    # damage every array file of the last checkpoint
+    for f in (tmp_path / "run" / "checkpoints" / "4" / "carry").rglob("*"):
+        if f.is_file() and "ocdbt.process" in str(f):
+            f.write_bytes(b"garbage")
+    with pytest.raises(CheckpointError, match="cannot read checkpoint .*checkpoints/4"):
+        train(cfg.with_run(total_steps=8 * 10 * 6), env=ProbeEnv(), resume=True)
