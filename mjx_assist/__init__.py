@@ -10,4 +10,17 @@ if "MUJOCO_GL" not in os.environ and ctypes.util.find_library("EGL"):
 
 from mjx_assist.envs import ROBOTS, make_env  # noqa: E402
 
-__all__ = ["ROBOTS", "make_env"]
+__all__ = ["ROBOTS", "TrainConfig", "make_env", "train"]
+
+
+def __getattr__(name):
+    # the learners (orbax, optax, flax) load only when asked for
+    if name == "train":
+        from mjx_assist.training import train
+
+        return train
+    if name == "TrainConfig":
+        from mjx_assist.config import TrainConfig
+
+        return TrainConfig
+    raise AttributeError(f"module 'mjx_assist' has no attribute {name!r}")

@@ -3,8 +3,8 @@ every agent's update), against the number of environments, per method.
 
     python -m mjx_assist.bench_train --robot jaco --method ppo-ppo ppo-lppo ppo-lppo-adv --num-envs 1024 4096
 
-Every configuration is compiled first (concurrently, in threads), then each is timed alone: one warm-up
-call, then `--repeats` calls of `--epochs` epochs; the best call counts. Prints a markdown table and, with
+Each configuration is compiled, then timed alone: one warm-up call, then `--repeats` calls of `--epochs`
+epochs; the best call counts. (Compiling several at once in threads does not help: tracing holds the GIL.) Prints a markdown table and, with
 `--out`, JSON lines.
 """
 
@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import jax
 import jax.numpy as jnp
@@ -67,13 +66,11 @@ def main(argv=None):
     if min(args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
         p.error("--num-envs, --epochs and --repeats must be at least 1")
     jobs = [(m, n) for m in args.method for n in args.num_envs]
-    with ThreadPoolExecutor(max_workers=len(jobs)) as pool:
-        prepared = list(pool.map(lambda j: prepare(args.robot, j[0], args.preset, j[1], args.steps_per_env,
-                                                   args.epochs), jobs))
     device = jax.devices()[0].device_kind
     print(f"| method | envs | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
     print("|---|---|---|---|---|---|")
-    for (method, n), (cfg, compiled, carry, compile_s) in zip(jobs, prepared):
+    for method, n in jobs:
+        cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs)
         sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
         print(f"| {method} | {n} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |", flush=True)
         if args.out:

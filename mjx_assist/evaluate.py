@@ -46,12 +46,12 @@ class LoadedRun:
         return self.cfg.run.num_seeds
 
 
-def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = True, record: bool = False):
-    """A jitted fn(params_robot, params_human, key, z_fixed) -> (per-episode sums, recorded states).
+def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = True):
+    """A jitted fn(params_robot, params_human, key, z_fixed) -> (per-episode sums, states of episode 0).
 
     Each episode draws the receiver's style z ~ U(−1, 1)^d at its start, unless z_fixed ([d], not NaN)
-    is given. Sums: return, each reward term, counts, task success (at the end). With record=True the
-    states of episode 0 are returned for rendering, else None."""
+    is given. Sums: return, each reward term, counts, task success (at the end). The states of episode 0
+    (for a video) are always kept, so that evaluating with and without a video is one compiled program."""
 
     def act(learner, params, obs, z, key):
         mean, log_std = learner.distribution(params, obs, z)
@@ -70,7 +70,7 @@ def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = Tr
             action = {"robot": act(robot, params_r, state.obs["robot"], no_z, key_r),
                       "human": act(human, params_h, state.obs["human"], z, key_h)}
             state = jax.vmap(env.step)(state, action)
-            first = jax.tree.map(lambda x: x[0], state) if record else None
+            first = jax.tree.map(lambda x: x[0], state)
             return state, (state.reward, state.metrics, first)
 
         state, (rewards, metrics, frames) = jax.lax.scan(body, state, jax.random.split(key_act, EPISODE_STEPS))
@@ -94,7 +94,7 @@ def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=No
     if z is not None and len(z) != human.latent_dim:
         raise ValueError(f"--z needs {human.latent_dim} values for this receiver, got {len(z)}")
     z_fixed = jnp.full((human.latent_dim,), jnp.nan) if z is None else jnp.asarray(z, jnp.float32)
-    fn = make_episodes(caregiver.env, caregiver.learners["robot"], human, episodes, deterministic, record=bool(video))
+    fn = make_episodes(caregiver.env, caregiver.learners["robot"], human, episodes, deterministic)
     per_seed, all_sums, frames = [], [], None
     for s in range(caregiver.num_seeds):
         params_r = jax.tree.map(lambda x, s=s: x[s], caregiver.params["robot"])
