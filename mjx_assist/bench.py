@@ -4,6 +4,10 @@ against the batch size. `python -m mjx_assist.bench --robot jaco --batch 1024 40
 Each measurement jits one `lax.scan` of `--steps` batched steps with uniform random actions and automatic
 resets, runs it once to compile, then times `--repeats` runs. Results print as a markdown table and, with
 `--out`, as JSON lines.
+
+`--engine pybullet` times the PyBullet twin instead (mjx_assist/parity: one process pinned to one core,
+the same random actions, the reference reward every step); `--engine both` runs both on this machine and
+prints the ratio of MJX env steps/s to one PyBullet process's.
 """
 
 from __future__ import annotations
@@ -92,24 +96,43 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--variant", nargs="+", default=["faithful"], choices=list(VARIANTS))
     p.add_argument("--out", help="append results as JSON lines to this file")
+    p.add_argument("--engine", default="mjx", choices=["mjx", "pybullet", "both"])
+    p.add_argument("--pybullet-steps", type=int, default=1000, help="env steps of the timed PyBullet run")
     args = p.parse_args(argv)
     robots = list(ROBOTS) if args.robot == ["all"] else args.robot
     for r in robots:
         if r not in ROBOTS:
             p.error(f"unknown robot {r!r}; valid robots: {', '.join(ROBOTS)}")
-    print("| robot | variant | barrier | batch | device | compile (s) | env steps/s |")
-    print("|---|---|---|---|---|---|---|")
+    if args.engine != "mjx":
+        try:
+            from mjx_assist.parity.speed import pybullet_steps_per_s
+        except ImportError as e:
+            p.error(f"--engine {args.engine} needs pybullet (pip install pybullet, or the test extra): {e}")
+    print("| robot | engine | variant | barrier | batch | device | compile (s) | env steps/s |")
+    print("|---|---|---|---|---|---|---|---|")
     for robot in robots:
-        for variant in args.variant:
-            for batch in args.batch:
-                res = measure(robot, batch, args.steps, args.repeats, variant)
-                print(
-                    f"| {robot} | {variant} | {res['fusion_barrier']} | {batch} | {res['device']} | "
-                    f"{res['compile_s']} | {res['env_steps_per_s']:,} |",
-                    flush=True,
-                )
-            if args.out:
-                with open(args.out, "a") as f:
+        results = []
+        if args.engine != "pybullet":
+            for variant in args.variant:
+                for batch in args.batch:
+                    res = measure(robot, batch, args.steps, args.repeats, variant)
+                    results.append(res)
+                    print(
+                        f"| {robot} | mjx | {variant} | {res['fusion_barrier']} | {batch} | {res['device']} | "
+                        f"{res['compile_s']} | {res['env_steps_per_s']:,} |",
+                        flush=True,
+                    )
+        if args.engine != "mjx":
+            pb_res = pybullet_steps_per_s(robot, args.pybullet_steps)
+            results.append(pb_res)
+            print(f"| {robot} | pybullet | twin | - | 1 | cpu (1 core) | - | {pb_res['env_steps_per_s']:,} |", flush=True)
+            for res in results[:-1]:
+                ratio = res["env_steps_per_s"] / pb_res["env_steps_per_s"]
+                res["pybullet_ratio"] = round(ratio, 2)
+                print(f"ratio {robot}: MJX {res['device']} batch {res['batch']} / one PyBullet process = {ratio:,.2f}")
+        if args.out:
+            with open(args.out, "a") as f:
+                for res in results:
                     f.write(json.dumps(res) + "\n")
 
 

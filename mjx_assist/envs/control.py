@@ -35,7 +35,10 @@ def tremor_target(internal, action, lo, hi):
     return internal
 
 
-PGS_SWEEPS = 16
+# Sweeps of projected Gauss-Seidel: the heavy, coupled proximal joints converge slowly. 16 left velocity
+# errors of 0.04 rad/s when several joints saturate (the arm drifted 0.05 rad from the PyBullet twin in 20
+# steps); 64 leave 2e-5 rad/s, as PyBullet's own solve.
+PGS_SWEEPS = 64
 
 
 def servo_torque(target, q, v, mass, bias, dt):

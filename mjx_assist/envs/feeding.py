@@ -205,9 +205,12 @@ class FeedingEnv:
             target_h = internal  # a static person holds the head where the episode started
 
         def substep(d, _):
-            # inertia and bias forces as computed at the start of the previous substep
+            # inertia, bias and contact forces as computed at the start of the previous substep. PyBullet solves
+            # its motors together with the contacts, so a steady load (food in the scoop) does not move a held
+            # joint; feeding the last contact forces forward does the same here (without it the food turned
+            # the wrist roll by 1 mrad per step, measured against the PyBullet twin).
             full = support.full_m(m, d)
-            bias = d.qfrc_bias - d.qfrc_passive
+            bias = d.qfrc_bias - d.qfrc_passive - d.qfrc_constraint
             tau_r, tau_h = (
                 control.servo_torque(target, d.qpos[qadr], d.qvel[dof], full[np.ix_(dof, dof)], bias[dof], self.dt)
                 for target, qadr, dof in ((target_r, self.r_qadr, self.r_dof), (target_h, self.h_qadr, self.h_dof))
