@@ -29,6 +29,7 @@ def parse(argv=None):
     p.add_argument("--num-envs", type=int, help="parallel envs per seed; default from the preset")
     p.add_argument("--steps-per-env", type=int, help="steps per env per epoch; default from the preset")
     p.add_argument("--checkpoint-every", type=int, help="epochs between checkpoints; default from the preset")
+    p.add_argument("--devices", type=int, help="devices to shard the envs over (0: all visible); default 1")
     p.add_argument("--run-dir", help="default runs/<robot>-<method>-s<seed>")
     p.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
     args = p.parse_args(argv)
@@ -37,6 +38,8 @@ def parse(argv=None):
             cfg = read_config(args.resume)
             if args.total_steps is not None:
                 cfg = cfg.with_run(total_steps=args.total_steps)
+            if args.devices is not None:
+                cfg = cfg.with_run(devices=args.devices)
             return cfg, True
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                    ("preset", args.preset, PRESETS)):
@@ -44,7 +47,8 @@ def parse(argv=None):
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
                                  ("num_envs", args.num_envs), ("steps_per_env", args.steps_per_env),
-                                 ("checkpoint_every", args.checkpoint_every)) if v is not None}
+                                 ("checkpoint_every", args.checkpoint_every), ("devices", args.devices))
+               if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
         return TrainConfig.preset(args.preset, method=args.method, env=EnvConfig(robot=args.robot), **run), False
     except ValueError as e:

@@ -91,6 +91,9 @@ class RunConfig:
     """Epochs per jitted call; metrics and progress are reported after each call."""
     checkpoint_every: int = 10
     """Epochs between checkpoints (a final one is always written); a multiple of log_every."""
+    devices: int = 1
+    """Devices of this host to shard the environments over (data parallel); 0 = all visible. num_envs must
+    be a multiple of it."""
     run_dir: str = "runs/default"
     """Where checkpoints, config.json, metrics.csv and the learning-curve PNG go."""
 
@@ -128,6 +131,10 @@ class TrainConfig:
                              ("latent.posterior_hidden", z.posterior_hidden)]:
             _check(len(hidden) > 0 and all(isinstance(h, int) and h > 0 for h in hidden),
                    f"{name} must be positive integers, got {hidden!r}")
+        _check(isinstance(r.devices, int) and r.devices >= 0,
+               f"run.devices must be a non-negative integer, got {r.devices!r}")
+        _check(r.devices == 0 or r.num_envs % r.devices == 0,
+               f"run.num_envs ({r.num_envs}) must be a multiple of run.devices ({r.devices})")
         _check(r.checkpoint_every % r.log_every == 0,
                f"run.checkpoint_every ({r.checkpoint_every}) must be a multiple of run.log_every ({r.log_every})")
 

@@ -20,6 +20,7 @@ import numpy as np
 from flax import struct
 
 from mjx_assist import checkpoint as ckpt_lib
+from mjx_assist import sharding
 from mjx_assist.agents.advantages import gae, normalise, rewards_to_go
 from mjx_assist.agents.methods import METHODS, make_learners
 from mjx_assist.agents.rollout import AGENTS, RolloutCarry, make_latent_sampler, make_rollout, split_seeds
@@ -53,8 +54,18 @@ class Trainer:
         self.sample_latents = make_latent_sampler(self.learners["human"], cfg.latent, method.adversarial)
         self.rollout = make_rollout(self.wrapped, self.learners, self.sample_latents, self.num_seeds,
                                     cfg.run.steps_per_env, self.terms)
-        self.init = jax.jit(self._init)
-        self.run = jax.jit(self._run, donate_argnums=0)
+        self.mesh = sharding.make_mesh(cfg.run.devices)
+        if self.mesh is None:
+            self.shardings = None
+            self.init = jax.jit(self._init)
+            self.run = jax.jit(self._run, donate_argnums=0)
+        else:
+            n = self.mesh.devices.size
+            if self.num_envs % n:
+                raise ValueError(f"run.num_envs ({self.num_envs}) must be a multiple of the {n} devices used")
+            self.shardings = sharding.carry_shardings(self.mesh, jax.eval_shape(self._init, 0))
+            self.init = jax.jit(self._init, out_shardings=self.shardings)
+            self.run = jax.jit(self._run, donate_argnums=0, out_shardings=(self.shardings, None))
 
     def _metric_keys(self):
         state = jax.eval_shape(self.env.reset, jax.random.PRNGKey(0))
@@ -128,7 +139,8 @@ class Trainer:
         adv = gae(traj["reward"], traj["value"][agent], traj["done"], traj["final_value"][agent], bootstrap,
                   p.gamma, p.lam)
         ret = rewards_to_go(traj["reward"], traj["done"], traj["final_value"][agent], bootstrap, p.gamma)
-        flat = lambda x: x.reshape((x.shape[0] * x.shape[1],) + x.shape[2:])
+        # env-major order: an env axis sharded over devices stays sharded in blocks after the merge
+        flat = lambda x: jnp.swapaxes(x, 0, 1).reshape((x.shape[0] * x.shape[1],) + x.shape[2:])
         batch = {
             "obs": flat(traj["obs"][agent]),
             "z": flat(z),
@@ -159,7 +171,8 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
 
     cfg.run.run_dir receives config.json, metrics.csv, learning_curve.png and checkpoints/. A run dir that
     already holds a run is never overwritten: pass resume=True (then cfg must equal the stored config,
-    except for run.total_steps, which may grow) or choose another. progress_fn(env_steps, metrics) is
+    except for run.total_steps, which may grow, and run.devices: a checkpoint restores onto any number of
+    devices) or choose another. progress_fn(env_steps, metrics) is
     called on the host after every jitted call. `env` replaces the feeding env by any env with its
     interface (reset, step, obs_size, action_size); used by the tests' probe task.
     """
@@ -169,7 +182,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     store = ckpt_lib.Checkpoints(run_dir)
     if resume:
         stored = ckpt_lib.read_config(run_dir)
-        if stored.with_run(total_steps=cfg.run.total_steps) != cfg:
+        if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices) != cfg:
             raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
         if store.latest_step() is None:
             raise ValueError(f"no checkpoint in {run_dir} to resume from")
@@ -180,6 +193,8 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     carry = trainer.init(cfg.run.seed)
     if resume:
         carry = store.restore(carry)
+        if trainer.shardings is not None:
+            carry = jax.device_put(carry, trainer.shardings)
     else:
         ckpt_lib.write_config(run_dir, cfg)
     epoch = int(carry.epoch)
