@@ -36,6 +36,12 @@ class Checkpoints:
             self._manager = ocp.CheckpointManager(self.dir, options=options)
         return self._manager
 
+    def close(self):
+        """Stop orbax's background threads (left running, they complain at interpreter exit)."""
+        if self._manager is not None:
+            self._manager.close()
+            self._manager = None
+
     def latest_step(self):
         if not self.dir.is_dir():
             return None

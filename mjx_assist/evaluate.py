@@ -35,7 +35,11 @@ class LoadedRun:
         self.env = env if env is not None else make_env(self.cfg.env.robot, human=self.cfg.env.human)
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
         like = jax.eval_shape(self._init_policies)
-        self.params, self.meta = ckpt_lib.Checkpoints(self.dir).restore_policies(like)
+        store = ckpt_lib.Checkpoints(self.dir)
+        try:
+            self.params, self.meta = store.restore_policies(like)
+        finally:
+            store.close()
 
     def _init_policies(self):
         keys = jax.random.split(jax.random.PRNGKey(0), self.cfg.run.num_seeds)

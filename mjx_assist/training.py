@@ -180,49 +180,59 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
 
     run_dir = pathlib.Path(cfg.run.run_dir)
     store = ckpt_lib.Checkpoints(run_dir)
-    if resume:
-        stored = ckpt_lib.read_config(run_dir)
-        if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices) != cfg:
-            raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
-        if store.latest_step() is None:
-            raise ValueError(f"no checkpoint in {run_dir} to resume from")
-    elif store.latest_step() is not None or (run_dir / "config.json").exists():
-        raise ValueError(f"{run_dir} already holds a run; resume it (--resume {run_dir}) or choose another run dir")
+    try:
+        if resume:
+            stored = ckpt_lib.read_config(run_dir)
+            if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices) != cfg:
+                raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
+            if store.latest_step() is None:
+                raise ValueError(f"no checkpoint in {run_dir} to resume from")
+        elif store.latest_step() is not None or (run_dir / "config.json").exists():
+            raise ValueError(f"{run_dir} already holds a run; resume it (--resume {run_dir}) or choose another run dir")
 
-    trainer = Trainer(cfg, env)
-    carry = trainer.init(cfg.run.seed)
-    if resume:
-        carry = store.restore(carry)
-        if trainer.shardings is not None:
-            carry = jax.device_put(carry, trainer.shardings)
-    else:
-        ckpt_lib.write_config(run_dir, cfg)
-    epoch = int(carry.epoch)
-    log = run_log.RunLog(run_dir, keep_epochs=epoch)
-    steps_per_epoch = cfg.steps_per_epoch
-    compile_s = None
-    last = None
-    while epoch < cfg.num_epochs:
-        n = min(cfg.run.log_every, cfg.num_epochs - epoch)
-        t0 = time.perf_counter()
-        if compile_s is None:
-            compiled = trainer.run.lower(carry, jnp.int32(n)).compile()
-            compile_s = time.perf_counter() - t0
+        trainer = Trainer(cfg, env)
+        carry = trainer.init(cfg.run.seed)
+        if resume:
+            carry = store.restore(carry)
+            if trainer.shardings is not None:
+                carry = jax.device_put(carry, trainer.shardings)
+        else:
+            ckpt_lib.write_config(run_dir, cfg)
+        epoch = int(carry.epoch)
+        log = run_log.RunLog(run_dir, keep_epochs=epoch)
+        steps_per_epoch = cfg.steps_per_epoch
+        compile_s = None
+        last = None
+        while epoch < cfg.num_epochs:
+            n = min(cfg.run.log_every, cfg.num_epochs - epoch)
             t0 = time.perf_counter()
-        carry, metrics = compiled(carry, jnp.int32(n))
-        metrics = jax.device_get(metrics)
-        seconds = time.perf_counter() - t0
-        rows = {k: np.asarray(v)[:n] for k, v in metrics.items()}
-        sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
-        log.append(epoch, steps_per_epoch, rows, sps)
-        epoch += n
-        last = {k: float(np.nanmean(v[-1])) for k, v in rows.items()}
-        last.update({"perf/sps": sps, "perf/compile_s": compile_s})
-        if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
-            store.save(epoch, carry, cfg)
-        if progress_fn is not None:
-            progress_fn(epoch * steps_per_epoch, last)
-    log.close()
-    log.plot()
-    return {"metrics": last, "checkpoint": str(store.path(store.latest_step())), "run_dir": str(run_dir),
-            "epochs": epoch}
+            if compile_s is None:
+                compiled = trainer.run.lower(carry, jnp.int32(n)).compile()
+                compile_s = time.perf_counter() - t0
+                t0 = time.perf_counter()
+            carry, metrics = compiled(carry, jnp.int32(n))
+            metrics = jax.device_get(metrics)
+            seconds = time.perf_counter() - t0
+            rows = {k: np.asarray(v)[:n] for k, v in metrics.items()}
+            sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
+            log.append(epoch, steps_per_epoch, rows, sps)
+            epoch += n
+            last = {k: _finite_mean(v[-1]) for k, v in rows.items()}
+            last.update({"perf/sps": sps, "perf/compile_s": compile_s})
+            if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
+                store.save(epoch, carry, cfg)
+            if progress_fn is not None:
+                progress_fn(epoch * steps_per_epoch, last)
+        log.close()
+        log.plot()
+        checkpoint = str(store.path(store.latest_step()))
+    finally:
+        store.close()
+    return {"metrics": last, "checkpoint": checkpoint, "run_dir": str(run_dir), "epochs": epoch}
+
+
+def _finite_mean(x) -> float:
+    """Mean over seeds, ignoring NaN (epochs in which no episode ended)."""
+    x = np.asarray(x, np.float64)
+    x = x[np.isfinite(x)]
+    return float(x.mean()) if x.size else float("nan")
