@@ -51,38 +51,44 @@ class LoadedRun:
 
 
 def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = True):
-    """A jitted fn(params_robot, params_human, key, z_fixed) -> (per-episode sums, states of episode 0).
+    """fn(params_robot, params_human, key, z_fixed) -> (per-episode sums, states of episode 0 per step).
 
     Each episode draws the receiver's style z ~ U(−1, 1)^d at its start, unless z_fixed ([d], not NaN)
-    is given. Sums: return, each reward term, counts, task success (at the end). The states of episode 0
-    (for a video) are always kept, so that evaluating with and without a video is one compiled program."""
+    is given. Sums: return, each reward term, counts, task success (at the end). The 200 steps run as a
+    host loop over the jitted batched env step, the same program the benchmarks and tests compile, so an
+    evaluation compiles little of its own (the persistent compilation cache holds the env step)."""
+    reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
 
-    def act(learner, params, obs, z, key):
-        mean, log_std = learner.distribution(params, obs, z)
-        return mean if deterministic else mean + jnp.exp(log_std) * jax.random.normal(key, mean.shape)
+    @jax.jit
+    def act(params_r, params_h, obs, z, key):
+        def one(learner, params, o, zz, k):
+            mean, log_std = learner.distribution(params, o, zz)
+            return mean if deterministic else mean + jnp.exp(log_std) * jax.random.normal(k, mean.shape)
+
+        key_r, key_h = jax.random.split(key)
+        no_z = jnp.zeros((obs["robot"].shape[0], 0))
+        return {"robot": one(robot, params_r, obs["robot"], no_z, key_r),
+                "human": one(human, params_h, obs["human"], z, key_h)}
 
     def run(params_r, params_h, key, z_fixed):
         key_reset, key_z, key_act = jax.random.split(key, 3)
-        state = jax.vmap(env.reset)(jax.random.split(key_reset, num_episodes))
+        state = reset(jax.random.split(key_reset, num_episodes))
         z = uniform_latents(key_z, (num_episodes, human.latent_dim))
         if human.latent_dim:
             z = jnp.where(jnp.isnan(z_fixed).any(), z, jnp.broadcast_to(z_fixed, z.shape))
-        no_z = jnp.zeros((num_episodes, 0))
-
-        def body(state, key):
-            key_r, key_h = jax.random.split(key)
-            action = {"robot": act(robot, params_r, state.obs["robot"], no_z, key_r),
-                      "human": act(human, params_h, state.obs["human"], z, key_h)}
-            state = jax.vmap(env.step)(state, action)
-            first = jax.tree.map(lambda x: x[0], state)
-            return state, (state.reward, state.metrics, first)
-
-        state, (rewards, metrics, frames) = jax.lax.scan(body, state, jax.random.split(key_act, EPISODE_STEPS))
-        sums = {"return": rewards.sum(0), **{k: metrics[k].sum(0) for k in EPISODE_TERMS if k in metrics}}
+        rewards, metrics, frames = [], [], []
+        for t in range(EPISODE_STEPS):
+            state = step(state, act(params_r, params_h, state.obs, z, jax.random.fold_in(key_act, t)))
+            rewards.append(state.reward)
+            metrics.append(state.metrics)
+            frames.append(jax.tree.map(lambda x: x[0], state))
+        metrics = jax.tree.map(lambda *x: jnp.stack(x), *metrics)
+        sums = {"return": jnp.stack(rewards).sum(0),
+                **{k: metrics[k].sum(0) for k in EPISODE_TERMS if k in metrics}}
         sums["task_success"] = state.info["task_success"]
-        return sums, frames
+        return sums, jax.tree.map(lambda *x: jnp.stack(x), *frames)
 
-    return jax.jit(run)
+    return run
 
 
 def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,

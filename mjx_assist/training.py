@@ -55,16 +55,17 @@ class Trainer:
         self.rollout = make_rollout(self.wrapped, self.learners, self.sample_latents, self.num_seeds,
                                     cfg.run.steps_per_env, self.terms)
         self.mesh = sharding.make_mesh(cfg.run.devices)
+        self._reset = jax.jit(jax.vmap(self.env.reset))
         if self.mesh is None:
             self.shardings = None
-            self.init = jax.jit(self._init)
+            self._init_jit = jax.jit(self._init)
             self.run = jax.jit(self._run, donate_argnums=0)
         else:
             n = self.mesh.devices.size
             if self.num_envs % n:
                 raise ValueError(f"run.num_envs ({self.num_envs}) must be a multiple of the {n} devices used")
             self.shardings = sharding.carry_shardings(self.mesh, jax.eval_shape(self._init, 0))
-            self.init = jax.jit(self._init, out_shardings=self.shardings)
+            self._init_jit = jax.jit(self._init, out_shardings=self.shardings)
             self.run = jax.jit(self._run, donate_argnums=0, out_shardings=(self.shardings, None))
 
     def _metric_keys(self):
@@ -72,17 +73,30 @@ class Trainer:
         return set(state.metrics)
 
     # ------------------------------------------------------------------------------------------------ init
-    def _init(self, seed):
-        S, B = self.num_seeds, self.num_envs
-        seed_keys = jax.vmap(jax.random.PRNGKey)(seed + jnp.arange(S))
+    def init(self, seed) -> TrainCarry:
+        # The env reset is its own jitted program, the one the tests and benchmarks compile too, so that
+        # the persistent compilation cache can serve it; the rest of the carry is built around it.
+        env = self._reset(jax.jit(self._env_keys)(seed))
+        return self._init_jit(seed, env)
+
+    def _keys(self, seed):
+        seed_keys = jax.vmap(jax.random.PRNGKey)(seed + jnp.arange(self.num_seeds))
         keys = jax.vmap(lambda k: jax.random.split(k, 5))(seed_keys)
-        k_robot, k_human, k_env, k_states, k_run = (keys[:, i] for i in range(5))
+        return tuple(keys[:, i] for i in range(5))
+
+    def _env_keys(self, seed):
+        k_env = self._keys(seed)[2]
+        return jax.vmap(lambda k: jax.random.split(k, self.num_envs))(k_env).reshape(self.num_seeds * self.num_envs, -1)
+
+    def _init(self, seed, env=None):
+        S, B = self.num_seeds, self.num_envs
+        k_robot, k_human, _, k_states, k_run = self._keys(seed)
         agents = {
             "robot": jax.vmap(self.learners["robot"].init)(k_robot),
             "human": jax.vmap(self.learners["human"].init)(k_human),
         }
-        env_keys = jax.vmap(lambda k: jax.random.split(k, B))(k_env).reshape(S * B, -1)
-        env = self.wrapped.reset(env_keys)
+        if env is None:
+            env = self.wrapped.reset(self._env_keys(seed))
         obs_h = split_seeds(env.obs["human"], S)
         states = self._pick_states(k_states, obs_h.reshape(S, B, 1, -1))
         k_z, k_run = jax.vmap(jax.random.split, out_axes=1)(k_run)
