@@ -3,6 +3,9 @@
     python train.py --robot jaco --method ppo-lppo-adv            # defaults: fast preset, 6M steps
     python train.py --robot jaco --preset paper --total-steps 8000 # a small run (CPU)
     python train.py --resume runs/jaco-ppo-lppo-adv-s0            # continue an interrupted run
+
+Several hosts: run the same command on each, with --distributed (JAX detects Slurm, Open MPI, ...) or
+with --coordinator HOST:PORT --num-processes N --process-id I, and --devices 0 to use every host's devices.
 """
 
 from __future__ import annotations
@@ -32,7 +35,17 @@ def parse(argv=None):
     p.add_argument("--devices", type=int, help="devices to shard the envs over (0: all visible); default 1")
     p.add_argument("--run-dir", help="default runs/<robot>-<method>-s<seed>")
     p.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
+    multi = p.add_argument_group("several hosts (jax.distributed.initialize)")
+    multi.add_argument("--distributed", action="store_true", help="join a multi-host run; JAX detects the cluster")
+    multi.add_argument("--coordinator", metavar="HOST:PORT", help="process 0's address (implies --distributed)")
+    multi.add_argument("--num-processes", type=int, help="processes in the run, with --coordinator")
+    multi.add_argument("--process-id", type=int, help="this process's index, with --coordinator")
     args = p.parse_args(argv)
+    if args.coordinator and (args.num_processes is None or args.process_id is None):
+        p.error("--coordinator needs --num-processes and --process-id")
+    if args.num_processes is not None and not 0 <= (args.process_id or 0) < args.num_processes:
+        p.error(f"--process-id must be in [0, {args.num_processes})")
+    args.distributed = args.distributed or bool(args.coordinator)
     try:
         if args.resume:
             cfg = read_config(args.resume)
@@ -40,7 +53,7 @@ def parse(argv=None):
                 cfg = cfg.with_run(total_steps=args.total_steps)
             if args.devices is not None:
                 cfg = cfg.with_run(devices=args.devices)
-            return cfg, True
+            return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                    ("preset", args.preset, PRESETS)):
             if value not in valid:
@@ -50,14 +63,21 @@ def parse(argv=None):
                                  ("checkpoint_every", args.checkpoint_every), ("devices", args.devices))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
-        return TrainConfig.preset(args.preset, method=args.method, env=EnvConfig(robot=args.robot), **run), False
+        return TrainConfig.preset(args.preset, method=args.method, env=EnvConfig(robot=args.robot), **run), False, args
     except ValueError as e:
         p.error(str(e))
 
 
 def main(argv=None):
-    cfg, resume = parse(argv)
+    cfg, resume, args = parse(argv)
+    from mjx_assist import sharding
     from mjx_assist.training import train
+
+    if args.distributed:
+        try:
+            sharding.initialize_distributed(args.coordinator, args.num_processes, args.process_id)
+        except Exception as e:  # noqa: BLE001  JAX raises ValueError or RuntimeError, often multi-line
+            sys.exit(f"train.py: error: cannot join a multi-host run: {str(e).strip().splitlines()[0][:300]}")
 
     print(f"{cfg.env.robot} {cfg.method}: {cfg.num_epochs} epochs of {cfg.steps_per_epoch:,} env steps x "
           f"{cfg.run.num_seeds} seeds -> {cfg.run.run_dir}", file=sys.stderr)

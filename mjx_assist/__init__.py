@@ -8,7 +8,7 @@ import os
 if "MUJOCO_GL" not in os.environ and ctypes.util.find_library("EGL"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from mjx_assist.envs import ROBOTS, make_env  # noqa: E402
+from mjx_assist.envs import ROBOTS, make_env
 
 __all__ = ["ROBOTS", "TrainConfig", "make_env", "train"]
 

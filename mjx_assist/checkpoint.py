@@ -13,7 +13,7 @@ import os
 import pathlib
 
 import jax
-import jax.numpy as jnp
+import numpy as np
 import orbax.checkpoint as ocp
 
 from mjx_assist.config import TrainConfig
@@ -87,7 +87,9 @@ class Checkpoints:
 
 
 def _abstract(tree):
-    return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype), tree)
+    """Shapes, dtypes and shardings: orbax restores each array straight into its place on the devices
+    (sharded over several hosts, too), whatever device count wrote it."""
+    return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=getattr(x, "sharding", None)), tree)
 
 
 def _nonempty(tree) -> dict:
@@ -98,7 +100,8 @@ def _nonempty(tree) -> dict:
 
 def _fill(like, saved: dict):
     leaves, treedef = jax.tree.flatten(like)
-    leaves = [saved[str(i)] if str(i) in saved else jnp.zeros(x.shape, x.dtype) for i, x in enumerate(leaves)]
+    # host zeros: the caller places them (device_put) with the rest of its tree
+    leaves = [saved[str(i)] if str(i) in saved else np.zeros(x.shape, x.dtype) for i, x in enumerate(leaves)]
     return jax.tree.unflatten(treedef, leaves)
 
 

@@ -66,7 +66,9 @@ class Trainer:
                 raise ValueError(f"run.num_envs ({self.num_envs}) must be a multiple of the {n} devices used")
             self.shardings = sharding.carry_shardings(self.mesh, jax.eval_shape(self._init, 0))
             self._init_jit = jax.jit(self._init, out_shardings=self.shardings)
-            self.run = jax.jit(self._run, donate_argnums=0, out_shardings=(self.shardings, None))
+            # metrics replicated: every process (of several hosts) can read them
+            self.run = jax.jit(self._run, donate_argnums=0,
+                               out_shardings=(self.shardings, sharding.replicated(self.mesh)))
 
     def _metric_keys(self):
         state = jax.eval_shape(self.env.reset, jax.random.PRNGKey(0))
@@ -74,6 +76,8 @@ class Trainer:
 
     # ------------------------------------------------------------------------------------------------ init
     def init(self, seed) -> TrainCarry:
+        if self.mesh is not None:  # one sharded program: its inputs are the same on every host
+            return self._init_jit(seed)
         # The env reset is its own jitted program, the one the tests and benchmarks compile too, so that
         # the persistent compilation cache can serve it; the rest of the carry is built around it.
         env = self._reset(jax.jit(self._env_keys)(seed))
@@ -203,17 +207,17 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
                 raise ValueError(f"no checkpoint in {run_dir} to resume from")
         elif store.latest_step() is not None or (run_dir / "config.json").exists():
             raise ValueError(f"{run_dir} already holds a run; resume it (--resume {run_dir}) or choose another run dir")
+        sharding.barrier("run dir checked")  # every host has looked before process 0 writes
+        primary = sharding.is_primary()
 
         trainer = Trainer(cfg, env)
         carry = trainer.init(cfg.run.seed)
         if resume:
-            carry = store.restore(carry)
-            if trainer.shardings is not None:
-                carry = jax.device_put(carry, trainer.shardings)
-        else:
+            carry = jax.device_put(store.restore(carry), trainer.shardings)
+        elif primary:
             ckpt_lib.write_config(run_dir, cfg)
         epoch = int(carry.epoch)
-        log = run_log.RunLog(run_dir, keep_epochs=epoch)
+        log = run_log.RunLog(run_dir, keep_epochs=epoch) if primary else None
         steps_per_epoch = cfg.steps_per_epoch
         compile_s = None
         last = None
@@ -221,24 +225,26 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             n = min(cfg.run.log_every, cfg.num_epochs - epoch)
             t0 = time.perf_counter()
             if compile_s is None:
-                compiled = trainer.run.lower(carry, jnp.int32(n)).compile()
+                compiled = trainer.run.lower(carry, np.int32(n)).compile()
                 compile_s = time.perf_counter() - t0
                 t0 = time.perf_counter()
-            carry, metrics = compiled(carry, jnp.int32(n))
+            carry, metrics = compiled(carry, np.int32(n))  # a host value: the same on every host
             metrics = jax.device_get(metrics)
             seconds = time.perf_counter() - t0
             rows = {k: np.asarray(v)[:n] for k, v in metrics.items()}
             sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
-            log.append(epoch, steps_per_epoch, rows, sps)
+            if log is not None:
+                log.append(epoch, steps_per_epoch, rows, sps)
             epoch += n
             last = {k: _finite_mean(v[-1]) for k, v in rows.items()}
             last.update({"perf/sps": sps, "perf/compile_s": compile_s})
             if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
                 store.save(epoch, carry, cfg)
-            if progress_fn is not None:
+            if progress_fn is not None and primary:
                 progress_fn(epoch * steps_per_epoch, last)
-        log.close()
-        log.plot()
+        if log is not None:
+            log.close()
+            log.plot()
         checkpoint = str(store.path(store.latest_step()))
     finally:
         store.close()

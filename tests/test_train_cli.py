@@ -108,6 +108,9 @@ def test_resume_matches_uninterrupted_and_cross_play(runs):
         ("train.py", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),
         ("train.py", ("--resume", "/nonexistent/run"), "/nonexistent/run is not a run directory"),
         ("eval.py", ("--checkpoint", "/nonexistent/run"), "no run directory /nonexistent/run"),
+        ("train.py", ("--coordinator", "localhost:1"), "--coordinator needs --num-processes and --process-id"),
+        ("train.py", ("--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"),
+         "--process-id must be in [0, 2)"),
     ],
 )
 def test_bad_input_gives_one_line_error(script, args, message):
@@ -115,6 +118,14 @@ def test_bad_input_gives_one_line_error(script, args, message):
     _, err = p.communicate(timeout=300)
     assert p.returncode == 2, err[-2000:]
     assert message in err and "Traceback" not in err
+
+
+def test_distributed_without_a_cluster_gives_one_line_error():
+    p = start("train.py", "--distributed", "--total-steps", "100")
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 1, err[-2000:]
+    assert "train.py: error: cannot join a multi-host run: coordinator_address should be defined" in err
+    assert "Traceback" not in err
 
 
 def test_existing_run_is_not_overwritten_and_corrupt_checkpoint_is_reported(runs, tmp_path):

@@ -10,4 +10,4 @@ def make_env(robot: str, human: str = "active", **kwargs) -> FeedingEnv:
     return FeedingEnv(robot, human=human, **kwargs)
 
 
-__all__ = ["EPISODE_STEPS", "FeedingEnv", "FeedingState", "ROBOTS", "make_env"]
+__all__ = ["EPISODE_STEPS", "ROBOTS", "FeedingEnv", "FeedingState", "make_env"]
