@@ -1,7 +1,8 @@
 """Whole episodes of a batch of envs in one jitted scan, with per-term sums.
 
 `python -m mjx_assist.rollout --robot jaco --envs 8 --policy random` prints the mean episode return and
-the sum of each reward term, the numbers the spec gives for upstream under uniform random actions.
+the sum of each reward term, the numbers the spec gives for upstream under uniform random actions;
+`--policy feeder` runs the scripted caregiver of `feeder.py`.
 """
 
 from __future__ import annotations
@@ -16,12 +17,17 @@ import numpy as np
 from mjx_assist.envs import EPISODE_STEPS, ROBOTS, make_env
 from mjx_assist.envs import reward as reward_lib
 
-POLICIES = ("random", "zero")
+POLICIES = ("random", "zero", "feeder")
 
 
-def scripted_policy(name: str):
+def scripted_policy(name: str, env=None):
+    """random / zero: both agents; feeder: the scripted caregiver of `feeder.py` (needs `env`), still person."""
     if name not in POLICIES:
         raise ValueError(f"unknown policy {name!r}; valid: {', '.join(POLICIES)}")
+    if name == "feeder":
+        from mjx_assist.feeder import make_feeder
+
+        return make_feeder(env)
 
     def act(obs, key):
         batch = obs["robot"].shape[0]
@@ -70,7 +76,7 @@ def main(argv=None):
     if args.envs < 1:
         p.error("--envs must be at least 1")
     env = make_env(args.robot)
-    sums = make_episodes(env, args.envs, scripted_policy(args.policy))(jax.random.PRNGKey(args.seed))
+    sums = make_episodes(env, args.envs, scripted_policy(args.policy, env))(jax.random.PRNGKey(args.seed))
     summary = summarise(jax.device_get(sums))
     print(f"{args.robot}, {args.envs} episodes, {args.policy} actions:")
     for k in ("return", *reward_lib.TERMS, "eaten", "spilled", "hit", "task_success"):
