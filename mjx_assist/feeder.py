@@ -31,8 +31,11 @@ from mjx_assist.envs import control
 STEP_GAIN = control.SUBSTEPS * control.ACTION_SCALE * (1 - (1 - control.POSITION_GAIN) ** control.SUBSTEPS)
 
 
-def make_feeder(env, speed: float = 0.02, standoff: float = 0.015, drop: float = 0.005, damping: float = 0.05):
-    """policy(obs, key) -> actions for a batch, like `rollout.scripted_policy`."""
+def make_feeder(env, speed: float = 0.02, standoff: float = 0.015, drop: float = 0.005, damping: float = 0.05,
+                noise: float = 0.0):
+    """policy(obs, key) -> actions for a batch, like `rollout.scripted_policy`. `noise` adds N(0, noise^2) to
+    every robot action, as a Gaussian policy samples its actions while it trains (unclipped: the env clips,
+    the action penalty sees the raw value)."""
     mj = copy.deepcopy(env.mj_model["male"])
     mj.body_pos[env.body_base] = 0.0  # the robot's base frame is the world: Jacobians in the robot frame
     mj.body_quat[env.body_base] = (1.0, 0.0, 0.0, 0.0)
@@ -66,8 +69,9 @@ def make_feeder(env, speed: float = 0.02, standoff: float = 0.015, drop: float =
         return action / jnp.maximum(1.0, jnp.max(jnp.abs(action)))  # scaled, not clipped: keeps the direction
 
     def act(obs, key):
-        del key
         robot = jax.vmap(act_one)(obs["robot"])
+        if noise > 0:
+            robot = robot + noise * jax.random.normal(key, robot.shape)
         return {"robot": robot, "human": jnp.zeros((robot.shape[0], env.action_size["human"]))}
 
     return act

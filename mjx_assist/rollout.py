@@ -20,14 +20,15 @@ from mjx_assist.envs import reward as reward_lib
 POLICIES = ("random", "zero", "feeder")
 
 
-def scripted_policy(name: str, env=None):
-    """random / zero: both agents; feeder: the scripted caregiver of `feeder.py` (needs `env`), still person."""
+def scripted_policy(name: str, env=None, noise: float = 0.0):
+    """random / zero: both agents; feeder: the scripted caregiver of `feeder.py` (needs `env`; `noise`: std of
+    Gaussian noise on its actions), still person."""
     if name not in POLICIES:
         raise ValueError(f"unknown policy {name!r}; valid: {', '.join(POLICIES)}")
     if name == "feeder":
         from mjx_assist.feeder import make_feeder
 
-        return make_feeder(env)
+        return make_feeder(env, noise=noise)
 
     def act(obs, key):
         batch = obs["robot"].shape[0]
@@ -71,20 +72,25 @@ def main(argv=None):
     p.add_argument("--envs", type=int, default=8)
     p.add_argument("--policy", default="random", choices=POLICIES)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--noise", type=float, default=0.0, help="feeder only: std of Gaussian noise on its actions")
     p.add_argument("--json", help="write the summary here")
     args = p.parse_args(argv)
     if args.envs < 1:
         p.error("--envs must be at least 1")
+    if args.noise < 0 or (args.noise > 0 and args.policy != "feeder"):
+        p.error("--noise must be at least 0, and only the feeder takes it")
     env = make_env(args.robot)
-    sums = make_episodes(env, args.envs, scripted_policy(args.policy, env))(jax.random.PRNGKey(args.seed))
+    sums = make_episodes(env, args.envs, scripted_policy(args.policy, env, args.noise))(jax.random.PRNGKey(args.seed))
     summary = summarise(jax.device_get(sums))
-    print(f"{args.robot}, {args.envs} episodes, {args.policy} actions:")
+    noise = f" + N(0, {args.noise:g}²)" if args.noise else ""
+    print(f"{args.robot}, {args.envs} episodes, {args.policy}{noise} actions:")
     for k in ("return", *reward_lib.TERMS, "eaten", "spilled", "hit", "task_success"):
         mean, std = summary[k]
         print(f"  {k:14s} {mean:9.3f} ± {std:.3f}")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"robot": args.robot, "policy": args.policy, "envs": args.envs, "summary": summary}, f, indent=1)
+            json.dump({"robot": args.robot, "policy": args.policy, "noise": args.noise, "envs": args.envs,
+                       "summary": summary}, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def run(*args, timeout=900):
     env = dict(os.environ, PYTHONPATH=ROOT)
-    return subprocess.run([sys.executable, "-m", *args], cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+    return subprocess.run([sys.executable, "-m", *args], check=False, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
 
 
 def test_default_job_zero_policy(tmp_path):
@@ -34,6 +34,7 @@ def test_default_job_zero_policy(tmp_path):
         (("mjx_assist.bench", "--robot", "kuka"), "unknown robot 'kuka'; valid robots: pr2, jaco, baxter, sawyer"),
         (("mjx_assist.rollout", "--robot", "kuka"), "invalid choice: 'kuka'"),
         (("mjx_assist.rollout", "--envs", "0"), "--envs must be at least 1"),
+        (("mjx_assist.rollout", "--noise", "0.3"), "--noise must be at least 0, and only the feeder takes it"),
         (("mjx_assist.render", "--robot", "kuka"), "unknown robot 'kuka'"),
     ],
 )

@@ -39,3 +39,12 @@ def test_feeder_carries_food_to_the_mouth(jaco):
     np.testing.assert_allclose(food, 20.0 * eaten)
     assert (np.asarray(state.info["food_status"]) == EATEN).all()
     assert (np.asarray(state.info["task_success"]) == 1.0).all()
+
+
+def test_feeder_noise_is_gaussian_on_the_robot_actions(jaco):
+    clean, noisy = jax.jit(make_feeder(jaco.env)), jax.jit(make_feeder(jaco.env, noise=0.5))
+    obs = jax.tree.map(lambda x: np.repeat(np.asarray(x)[:1], 64, axis=0), jaco.start(seed=3).obs)
+    a0, a1 = clean(obs, None), noisy(obs, jax.random.PRNGKey(0))
+    diff = np.asarray(a1["robot"] - a0["robot"])  # 64 x 7 draws
+    assert abs(diff.std() - 0.5) < 0.05 and abs(diff.mean()) < 0.06
+    np.testing.assert_array_equal(np.asarray(a1["human"]), 0.0)
