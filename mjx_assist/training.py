@@ -190,9 +190,9 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     cfg.run.run_dir receives config.json, metrics.csv, learning_curve.png and checkpoints/. A run dir that
     already holds a run is never overwritten: pass resume=True (then cfg must equal the stored config,
     except for run.total_steps, which may grow, and run.devices: a checkpoint restores onto any number of
-    devices) or choose another. progress_fn(env_steps, metrics) is
-    called on the host after every jitted call. `env` replaces the feeding env by any env with its
-    interface (reset, step, obs_size, action_size); used by the tests' probe task.
+    devices) or choose another. progress_fn(env_steps, metrics) is called on the host (process 0 of a
+    multi-host run) after every jitted call. `env` replaces the feeding env by any env with its interface
+    (reset, step, obs_size, action_size); used by the tests' probe task.
     """
     from mjx_assist import run_log
 
