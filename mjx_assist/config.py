@@ -92,8 +92,8 @@ class RunConfig:
     checkpoint_every: int = 10
     """Epochs between checkpoints (a final one is always written); a multiple of log_every."""
     devices: int = 1
-    """Devices of this host to shard the environments over (data parallel); 0 = all visible. num_envs must
-    be a multiple of it."""
+    """Devices to shard the environments over (data parallel); 0 = all visible, which in a multi-host run
+    (train.py --distributed) means every host's. num_envs must be a multiple of it."""
     run_dir: str = "runs/default"
     """Where checkpoints, config.json, metrics.csv and the learning-curve PNG go."""
 

@@ -51,7 +51,8 @@ class LoadedRun:
 
 
 def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = True):
-    """fn(params_robot, params_human, key, z_fixed) -> (per-episode sums, states of episode 0 per step).
+    """fn(params_robot, params_human, key, z_fixed, record=False) -> (per-episode sums, the states of
+    episode 0 at every step if record, else None).
 
     Each episode draws the receiver's style z ~ U(−1, 1)^d at its start, unless z_fixed ([d], not NaN)
     is given. Sums: return, each reward term, counts, task success (at the end). The 200 steps run as a
@@ -70,7 +71,7 @@ def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = Tr
         return {"robot": one(robot, params_r, obs["robot"], no_z, key_r),
                 "human": one(human, params_h, obs["human"], z, key_h)}
 
-    def run(params_r, params_h, key, z_fixed):
+    def run(params_r, params_h, key, z_fixed, record=False):
         key_reset, key_z, key_act = jax.random.split(key, 3)
         state = reset(jax.random.split(key_reset, num_episodes))
         z = uniform_latents(key_z, (num_episodes, human.latent_dim))
@@ -81,12 +82,13 @@ def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = Tr
             state = step(state, act(params_r, params_h, state.obs, z, jax.random.fold_in(key_act, t)))
             rewards.append(state.reward)
             metrics.append(state.metrics)
-            frames.append(jax.tree.map(lambda x: x[0], state))
+            if record:
+                frames.append(jax.tree.map(lambda x: x[0], state))
         metrics = jax.tree.map(lambda *x: jnp.stack(x), *metrics)
         sums = {"return": jnp.stack(rewards).sum(0),
                 **{k: metrics[k].sum(0) for k in EPISODE_TERMS if k in metrics}}
         sums["task_success"] = state.info["task_success"]
-        return sums, jax.tree.map(lambda *x: jnp.stack(x), *frames)
+        return sums, frames if record else None
 
     return run
 
@@ -109,12 +111,12 @@ def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=No
     for s in range(caregiver.num_seeds):
         params_r = jax.tree.map(lambda x, s=s: x[s], caregiver.params["robot"])
         params_h = jax.tree.map(lambda x, s=s: x[s % receiver.num_seeds], receiver.params["human"])
-        sums, recorded = fn(params_r, params_h, jax.random.fold_in(jax.random.PRNGKey(seed), s), z_fixed)
+        sums, recorded = fn(params_r, params_h, jax.random.fold_in(jax.random.PRNGKey(seed), s), z_fixed,
+                            record=bool(video) and s == 0)
         sums = jax.device_get(sums)
         all_sums.append(sums)
         per_seed.append({k: float(np.mean(v)) for k, v in sums.items()})
-        if video and s == 0:
-            frames = recorded
+        frames = recorded if recorded is not None else frames
     merged = {k: np.concatenate([s[k] for s in all_sums]) for k in all_sums[0]}
     summary = {
         "checkpoint": str(run_dir), "receiver": str(receiver_dir or run_dir),
@@ -132,11 +134,10 @@ def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=No
     return summary
 
 
-def _write_video(env, frames, path):
+def _write_video(env, states, path):
     from mjx_assist.render import StateRenderer, write_video
 
     renderer = StateRenderer(env)
-    states = [jax.tree.map(lambda x, t=t: x[t], frames) for t in range(EPISODE_STEPS)]
     write_video([renderer(s) for s in states], path)
     renderer.close()
 
