@@ -4,8 +4,11 @@ every agent's update), against the number of environments, per method.
     python -m mjx_assist.bench_train --robot jaco --method ppo-ppo ppo-lppo ppo-lppo-adv --num-envs 1024 4096
 
 Each configuration is compiled, then timed alone: one warm-up call, then `--repeats` calls of `--epochs`
-epochs; the best call counts. (Compiling several at once in threads does not help: tracing holds the GIL.) Prints a markdown table and, with
-`--out`, JSON lines.
+epochs; the best call counts. Prints a markdown table and, with `--out`, JSON lines.
+
+Compiling several configurations at once in threads does not help (tracing holds the GIL). Separate
+processes sharing a persistent cache (JAX_COMPILATION_CACHE_DIR) do: run every configuration once in
+parallel to fill it, then time them one at a time, each now loading its program from the cache.
 """
 
 from __future__ import annotations
