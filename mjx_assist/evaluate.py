@@ -116,7 +116,8 @@ def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=No
         sums = jax.device_get(sums)
         all_sums.append(sums)
         per_seed.append({k: float(np.mean(v)) for k, v in sums.items()})
-        frames = recorded if recorded is not None else frames
+        if recorded is not None:
+            frames = recorded
     merged = {k: np.concatenate([s[k] for s in all_sums]) for k in all_sums[0]}
     summary = {
         "checkpoint": str(run_dir), "receiver": str(receiver_dir or run_dir),
