@@ -17,7 +17,12 @@ import pytest
 from mjx_assist.config import TrainConfig
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([os.path.dirname(HERE), HERE]))
+# PJRT_NPROC sizes XLA:CPU's intra-op thread pool (default: the core count). Each host device runs its
+# collectives on that pool and blocks a worker until its peers arrive, so on 2 cores two devices can fill the
+# pool with collectives whose peers are still queued behind them: a deadlock, which XLA ends with an abort
+# after 40 s (seen once in CI; a probe with 2 or 4 host devices deadlocked 2 runs in 8 at pool sizes 2 and 4,
+# none at 16).
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([os.path.dirname(HERE), HERE]), PJRT_NPROC="16")
 
 
 def _start(*args):
