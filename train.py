@@ -17,7 +17,7 @@ import sys
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.checkpoint import read_config
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
-from mjx_assist.envs import ROBOTS
+from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
 from mjx_assist.run_log import ProgressBar
 
 
@@ -26,6 +26,8 @@ def parse(argv=None):
     p.add_argument("--robot", default="jaco", help=f"one of: {', '.join(ROBOTS)}")
     p.add_argument("--method", default="ppo-lppo-adv", help=f"one of: {', '.join(METHODS)}")
     p.add_argument("--preset", default="fast", help=f"one of: {', '.join(PRESETS)}")
+    p.add_argument("--robot-angles", default="wrapped",
+                   help="caregiver's arm angles in its observation: wrapped (as upstream) or sincos (a deviation)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num-seeds", type=int, help="seeds trained together (vmapped); default 1")
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
@@ -55,7 +57,7 @@ def parse(argv=None):
                 cfg = cfg.with_run(devices=args.devices)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
-                                   ("preset", args.preset, PRESETS)):
+                                   ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES)):
             if value not in valid:
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
@@ -63,7 +65,8 @@ def parse(argv=None):
                                  ("checkpoint_every", args.checkpoint_every), ("devices", args.devices))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
-        return TrainConfig.preset(args.preset, method=args.method, env=EnvConfig(robot=args.robot), **run), False, args
+        env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles)
+        return TrainConfig.preset(args.preset, method=args.method, env=env, **run), False, args
     except ValueError as e:
         p.error(str(e))
 

@@ -10,7 +10,7 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 
-from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES
+from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES, ROBOT_ANGLES
 from mjx_assist.envs.robots import ROBOTS
 
 PRESETS = ("fast", "paper")
@@ -22,6 +22,9 @@ class EnvConfig:
     """Caregiver robot: pr2, jaco, baxter or sawyer."""
     human: str = "active"
     """"active": the care-receiver is an agent; "static": its head holds still (its action is ignored)."""
+    robot_angles: str = "wrapped"
+    """How the caregiver observes its arm angles: "wrapped" to [-π, π) as upstream (spec §6, 25 values), or
+    "sincos", sine and cosine of each (32 values), a deviation that removes the 2π jumps of Jaco's joints."""
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,7 @@ class TrainConfig:
         _choice("method", self.method, METHODS)
         _choice("env.robot", self.env.robot, ROBOTS)
         _choice("env.human", self.env.human, HUMAN_MODES)
+        _choice("env.robot_angles", self.env.robot_angles, ROBOT_ANGLES)
         p, z, r = self.ppo, self.latent, self.run
         for name, value in [("ppo.pi_lr", p.pi_lr), ("ppo.vf_lr", p.vf_lr), ("ppo.target_kl", p.target_kl),
                             ("ppo.clip_ratio", p.clip_ratio), ("latent.posterior_lr", z.posterior_lr)]:

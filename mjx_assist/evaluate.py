@@ -32,7 +32,10 @@ class LoadedRun:
         if not self.dir.is_dir():
             raise ckpt_lib.CheckpointError(f"no run directory {run_dir}")
         self.cfg = ckpt_lib.read_config(self.dir)
-        self.env = env if env is not None else make_env(self.cfg.env.robot, human=self.cfg.env.human)
+        # a shared env serves only a run that observes as it does (the checkpoint holds both agents' inputs)
+        if env is None or (env.robot, env.robot_angles) != (self.cfg.env.robot, self.cfg.env.robot_angles):
+            env = make_env(self.cfg.env.robot, human=self.cfg.env.human, robot_angles=self.cfg.env.robot_angles)
+        self.env = env
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
         like = jax.eval_shape(self._init_policies)
         store = ckpt_lib.Checkpoints(self.dir)

@@ -1,5 +1,5 @@
 """A scripted caregiver: it carries the spoon straight to the mouth with the scoop kept level, acting from
-its own 25-number observation only, through the same actions a policy sends.
+its own observation only, through the same actions a policy sends.
 
 It measures what the task pays a competent, careful feeder in this port (the learned policies' returns are
 compared with it in docs/results.md), and it checks the env end to end: food carried by the arm's own
@@ -48,8 +48,13 @@ def make_feeder(env, speed: float = 0.02, standoff: float = 0.015, drop: float =
     mujoco.mj_kinematics(mj, host)
     scoop_up = jnp.asarray(host.site_xmat[env.site_spoon].reshape(3, 3).T @ np.array([0.0, 0.0, 1.0]))
 
+    sl = env.robot_obs_slices
+
     def act_one(obs):
-        spoon, to_mouth, q, head = obs[0:3], obs[7:10], obs[10:17], obs[17:20]
+        spoon, to_mouth, head = obs[sl["spoon_pos"]], obs[sl["spoon_to_mouth"]], obs[sl["head_pos"]]
+        q = obs[sl["angles"]]
+        if env.robot_angles == "sincos":
+            q = jnp.arctan2(q[:7], q[7:])
         d = d0.replace(qpos=d0.qpos.at[env.r_qadr].set(q))
         d = mjx.com_pos(m, mjx.kinematics(m, d))
         jacp, jacr = support.jac(m, d, d.site_xpos[env.site_spoon], env.spoon_body)

@@ -45,7 +45,9 @@ class Trainer:
 
     def __init__(self, cfg: TrainConfig, env=None):
         self.cfg = cfg
-        self.env = env if env is not None else make_env(cfg.env.robot, human=cfg.env.human)
+        if env is None:
+            env = make_env(cfg.env.robot, human=cfg.env.human, robot_angles=cfg.env.robot_angles)
+        self.env = env
         self.wrapped = BatchedAutoReset(self.env)
         self.learners = make_learners(cfg, self.env.obs_size, self.env.action_size)
         method = METHODS[cfg.method]

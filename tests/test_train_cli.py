@@ -105,6 +105,7 @@ def test_resume_matches_uninterrupted_and_cross_play(runs):
         ("train.py", ("--robot", "kuka"), "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
         ("train.py", ("--method", "sac"), "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv"),
         ("train.py", ("--preset", "slow"), "unknown preset 'slow'; valid: fast, paper"),
+        ("train.py", ("--robot-angles", "polar"), "unknown robot-angles 'polar'; valid: wrapped, sincos"),
         ("train.py", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),
         ("train.py", ("--resume", "/nonexistent/run"), "/nonexistent/run is not a run directory"),
         ("eval.py", ("--checkpoint", "/nonexistent/run"), "no run directory /nonexistent/run"),

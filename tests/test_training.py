@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 
 import jax
 import jax.numpy as jnp
@@ -12,7 +13,7 @@ from probe_env import ProbeEnv
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.checkpoint import CheckpointError, Checkpoints
-from mjx_assist.config import LatentConfig, TrainConfig
+from mjx_assist.config import EnvConfig, LatentConfig, TrainConfig
 from mjx_assist.training import Trainer, train
 
 CORNERS = jnp.array([[-0.9, -0.9], [-0.9, 0.9], [0.9, -0.9], [0.9, 0.9]])
@@ -106,3 +107,22 @@ def test_resume_refuses_missing_corrupt_or_different(tmp_path):
             f.write_bytes(b"garbage")
     with pytest.raises(CheckpointError, match="cannot read checkpoint .*checkpoints/4"):
         train(cfg.with_run(total_steps=8 * 10 * 6), env=ProbeEnv(), resume=True)
+
+
+def test_robot_angles_config_reaches_the_caregiver(tmp_path):
+    """env.robot_angles is validated, survives config.json, and sizes the caregiver's networks (32 inputs
+    with sincos)."""
+    with pytest.raises(ValueError, match="unknown env.robot_angles 'polar'; valid: wrapped, sincos"):
+        TrainConfig.preset("fast", env=EnvConfig(robot_angles="polar"))
+    cfg = TrainConfig.preset("fast", method="ppo-lppo-adv", env=EnvConfig(robot_angles="sincos"), num_envs=2,
+                             steps_per_env=2, run_dir=str(tmp_path / "run"))
+    assert TrainConfig.from_json(cfg.to_json()) == cfg
+    # configs written before the field existed read as the spec's wrapped angles
+    old = json.loads(cfg.to_json())
+    del old["env"]["robot_angles"]
+    assert TrainConfig.from_json(json.dumps(old)).env.robot_angles == "wrapped"
+    trainer = Trainer(cfg)
+    carry = jax.eval_shape(trainer._init, 0)
+    assert carry.rollout.env.obs["robot"].shape == (2, 32)
+    kernels = [x.shape for x in jax.tree.leaves(carry.agents["robot"].params) if x.ndim == 3]
+    assert (1, 32, 64) in kernels  # [seeds, inputs, hidden] of the first policy and value layers

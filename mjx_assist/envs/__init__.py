@@ -1,6 +1,6 @@
 """Feeding environments: `make_env(robot, human="active" | "static")`."""
 
-from mjx_assist.envs.feeding import EPISODE_STEPS, FeedingEnv, FeedingState
+from mjx_assist.envs.feeding import EPISODE_STEPS, ROBOT_ANGLES, FeedingEnv, FeedingState
 from mjx_assist.envs.robots import ROBOTS
 
 
@@ -10,4 +10,4 @@ def make_env(robot: str, human: str = "active", **kwargs) -> FeedingEnv:
     return FeedingEnv(robot, human=human, **kwargs)
 
 
-__all__ = ["EPISODE_STEPS", "ROBOTS", "FeedingEnv", "FeedingState", "make_env"]
+__all__ = ["EPISODE_STEPS", "ROBOTS", "ROBOT_ANGLES", "FeedingEnv", "FeedingState", "make_env"]

@@ -34,6 +34,9 @@ HEAD_INIT_RANGE = math.radians(30.0)
 TREMOR_RANGE = math.radians(20.0)
 IMPAIRMENTS = ("none", "limits", "weakness", "tremor")
 HUMAN_MODES = ("active", "static")
+# How the robot observation carries the arm angles: "wrapped" to [-pi, pi) as upstream (spec 6, 9.3), or
+# "sincos", the sine and cosine of each, which stay continuous where Jaco's joints cross pi.
+ROBOT_ANGLES = ("wrapped", "sincos")
 # Food status codes.
 IN_PLAY, EATEN, SPILLED = 0, 1, 2
 
@@ -62,11 +65,16 @@ class FeedingEnv:
         human: str = "active",
         weights: reward.RewardWeights | None = None,
         model_edit=None,
+        robot_angles: str = "wrapped",
     ):
         """`model_edit(mj_model)`, if given, changes both compiled scenes in place before they go to MJX
-        (the benchmark uses it to measure what each physics setting costs)."""
+        (the benchmark uses it to measure what each physics setting costs). `robot_angles="sincos"` is a
+        deliberate deviation from the spec (see ROBOT_ANGLES) for studying what the wrap costs a learner."""
         if human not in HUMAN_MODES:
             raise ValueError(f"unknown human mode {human!r}; valid: {', '.join(HUMAN_MODES)}")
+        if robot_angles not in ROBOT_ANGLES:
+            raise ValueError(f"unknown robot_angles {robot_angles!r}; valid: {', '.join(ROBOT_ANGLES)}")
+        self.robot_angles = robot_angles
         self.robot = robot
         self.spec = robot_spec(robot)
         self.human_active = human == "active"
@@ -126,7 +134,13 @@ class FeedingEnv:
         self.bank = {k: jnp.asarray(v) for k, v in bank.items()}
         self.bank_size = len(bank["female"])
         self._data0 = mjx.make_data(m)
-        self.obs_size = {"robot": 25, "human": 23}
+        # Where each part of the robot observation sits (spec 6; "sincos": 7 sines, then 7 cosines).
+        n_ang = 14 if robot_angles == "sincos" else 7
+        parts = [("spoon_pos", 3), ("spoon_quat", 4), ("spoon_to_mouth", 3), ("angles", n_ang),
+                 ("head_pos", 3), ("head_quat", 4), ("spoon_force", 1)]
+        ends = np.cumsum([n for _, n in parts])
+        self.robot_obs_slices = {name: slice(int(e - n), int(e)) for (name, n), e in zip(parts, ends)}
+        self.obs_size = {"robot": int(ends[-1]), "human": 23}
         self.action_size = {"robot": 7, "human": 4}
 
     # ----------------------------------------------------------------------------------------------- model
@@ -362,8 +376,11 @@ class FeedingEnv:
 
         sp, sq, rel, hp, hq = frame_obs(r_pos, base_quat)
         q_r = d.qpos[self.r_qadr]
-        wrapped = (q_r + jnp.pi) % (2 * jnp.pi) - jnp.pi
-        robot = jnp.concatenate([sp, sq, rel, wrapped, hp, hq, forces[1:2]])
+        if self.robot_angles == "sincos":
+            angles = jnp.concatenate([jnp.sin(q_r), jnp.cos(q_r)])
+        else:
+            angles = (q_r + jnp.pi) % (2 * jnp.pi) - jnp.pi
+        robot = jnp.concatenate([sp, sq, rel, angles, hp, hq, forces[1:2]])
         sp, sq, rel, hp, hq = frame_obs(h_pos, h_quat)
         human = jnp.concatenate([sp, sq, rel, d.qpos[self.h_qadr], hp, hq, forces[0:1], forces[1:2]])
         return {"robot": robot.astype(jnp.float32), "human": human.astype(jnp.float32)}
