@@ -339,6 +339,34 @@ def test_observation_slices_match_mujoco(robot_env):
         np.testing.assert_allclose(obs[17:21], quat_in(hb.xquat, head_q), atol=1e-4)
 
 
+def test_sincos_robot_angles(jaco):
+    """robot_angles="sincos" replaces the 7 wrapped angles by their sines and cosines and leaves the rest of
+    the observation as it was; the feeder reads its angles back from them and acts as on the wrapped env."""
+    from mjx_assist.clone_probe import to_sincos
+    from mjx_assist.feeder import make_feeder
+
+    env = make_env("jaco", robot_angles="sincos")
+    assert env.obs_size == {"robot": 32, "human": 23} and env.robot_obs_slices["angles"] == slice(10, 24)
+    assert jaco.env.obs_size["robot"] == 25 and jaco.env.robot_obs_slices["head_pos"] == slice(17, 20)
+    state = jaco.step(jaco.start(seed=11), jaco.zeros())
+    forces = jax.vmap(env._contact_forces)(state.data)
+    obs = np.asarray(jax.jit(jax.vmap(env._observe))(state.data, forces)["robot"])
+    wrapped = np.asarray(state.obs["robot"])
+    q = np.asarray(state.data.qpos[:, env.r_qadr])
+    np.testing.assert_allclose(obs[:, 10:17], np.sin(q), atol=1e-6)
+    np.testing.assert_allclose(obs[:, 17:24], np.cos(q), atol=1e-6)
+    np.testing.assert_array_equal(obs[:, :10], wrapped[:, :10])
+    np.testing.assert_array_equal(obs[:, 24:], wrapped[:, 17:])
+    # the clone probe's conversion of a wrapped observation is this layout
+    np.testing.assert_allclose(np.asarray(to_sincos(wrapped, jaco.env.robot_obs_slices["angles"])), obs, atol=1e-6)
+    feed_w, feed_s = jax.jit(make_feeder(jaco.env)), jax.jit(make_feeder(env))
+    a_w = feed_w(state.obs, None)["robot"]
+    a_s = feed_s({"robot": jnp.asarray(obs), "human": state.obs["human"]}, None)["robot"]
+    np.testing.assert_allclose(np.asarray(a_s), np.asarray(a_w), atol=1e-4)
+    with pytest.raises(ValueError, match="unknown robot_angles 'polar'; valid: wrapped, sincos"):
+        make_env("jaco", robot_angles="polar")
+
+
 def test_vmapped_batch_matches_single_envs(jaco):
     c, env = jaco, jaco.env
     state = c.start(seed=12)
