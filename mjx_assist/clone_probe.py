@@ -8,7 +8,10 @@ on `demos` episodes (acting with Gaussian noise so that the states also cover of
 the noise-free action), fits one MLP per form by least squares on three quarters of the episodes, reports the
 error on the rest, and runs each clone deterministically on `envs` fresh episodes with a still person.
 
-    python -m mjx_assist.clone_probe --robot jaco --json docs/bench/clone/jaco.json
+    python -m mjx_assist.clone_probe --robot jaco --seed 0 --json docs/bench/clone/jaco_s0.json
+
+About six minutes on a 2-core CPU. Fewer demonstrations than the default 128 do not cover the initial
+states: with 16 the clones' held-out error exceeds the labels' variance.
 
 The sin/cos clone reads the wrapped env's observation converted by `to_sincos`, the layout of
 `make_env(robot, robot_angles="sincos")` (tests/test_env.py checks that they agree).
@@ -95,8 +98,14 @@ def probe(robot: str, demos: int, envs: int, noise: float, seed: int, steps: int
     obs, actions = collect(env, demos, key_demo, noise)
     split = max(1, demos * 3 // 4)  # whole episodes held out
     inputs = {"wrapped": obs, "sincos": to_sincos(obs, angles)}
+    # how often a demonstration's wrapped input jumps (a joint crossing +-pi), and the labels' spread (the
+    # error of predicting their mean), to read the fits' errors against
+    jumps = (jnp.abs(jnp.diff(obs[..., angles], axis=0)) > jnp.pi).any(-1)  # [T-1, N]
     out = {"robot": robot, "demos": demos, "held_out": demos - split, "envs": envs, "noise": noise, "seed": seed,
-           "fit_steps": steps, "hidden": list(HIDDEN), "forms": {}}
+           "fit_steps": steps, "hidden": list(HIDDEN),
+           "demo_episodes_with_a_wrap": float(jumps.any(0).mean()),
+           "demo_wrap_steps_per_episode": float(jumps.sum(0).mean()),
+           "label_variance": float(jnp.mean(jnp.var(_flat(actions[:, split:]), axis=0))), "forms": {}}
     for form in FORMS:
         x = inputs[form]
         predict = fit(_flat(x[:, :split]), _flat(actions[:, :split]), key_fit, steps=steps)
@@ -115,8 +124,8 @@ def probe(robot: str, demos: int, envs: int, noise: float, seed: int, steps: int
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robot", default="jaco", help=f"one of: {', '.join(ROBOTS)}")
-    p.add_argument("--demos", type=int, default=16, help="feeder episodes recorded (a quarter held out)")
-    p.add_argument("--envs", type=int, default=8, help="episodes each clone is run for")
+    p.add_argument("--demos", type=int, default=128, help="feeder episodes recorded (a quarter held out)")
+    p.add_argument("--envs", type=int, default=16, help="episodes each clone is run for")
     p.add_argument("--noise", type=float, default=0.3, help="std of the noise on the feeder's acted actions")
     p.add_argument("--fit-steps", type=int, default=4000)
     p.add_argument("--seed", type=int, default=0)
@@ -127,6 +136,8 @@ def main(argv=None):
     if args.demos < 2 or args.envs < 1 or args.fit_steps < 1 or args.noise < 0:
         p.error("--demos must be at least 2, --envs and --fit-steps at least 1, --noise at least 0")
     out = probe(args.robot, args.demos, args.envs, args.noise, args.seed, args.fit_steps)
+    print(f"{args.robot}: {out['demo_episodes_with_a_wrap']:.0%} of the demonstrations cross the wrap "
+          f"({out['demo_wrap_steps_per_episode']:.1f} steps each); held-out label variance {out['label_variance']:.4f}")
     for form, r in out["forms"].items():
         ret, eaten, spilled = (r["episodes"][k] for k in ("return", "eaten", "spilled"))
         print(f"{args.robot} {form:8s} mse train {r['train_mse']:.4f} held-out {r['held_out_mse']:.4f}  "
