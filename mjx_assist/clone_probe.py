@@ -63,8 +63,8 @@ def collect(env, num_envs: int, key, noise: float):
 
 
 def fit(x, y, key, steps: int = 4000, lr: float = 1e-3):
-    """Full-batch Adam on the mean squared error of MLP(HIDDEN) from x [n, d] to y [n, k]; returns a function
-    x -> prediction with the fitted parameters."""
+    """Full-batch Adam on the mean squared error of MLP(HIDDEN) from x [n, d] to y [n, k]; returns
+    (x -> prediction, the fitted parameters)."""
     net = MLP(HIDDEN, y.shape[-1])
     params = net.init(key, x[:1])
     opt = optax.adam(lr)
@@ -84,7 +84,7 @@ def fit(x, y, key, steps: int = 4000, lr: float = 1e-3):
         return params
 
     params = train(params)
-    return lambda inputs: net.apply(params, inputs)
+    return (lambda inputs: net.apply(params, inputs)), params
 
 
 def _flat(a):
@@ -108,7 +108,7 @@ def probe(robot: str, demos: int, envs: int, noise: float, seed: int, steps: int
            "label_variance": float(jnp.mean(jnp.var(_flat(actions[:, split:]), axis=0))), "forms": {}}
     for form in FORMS:
         x = inputs[form]
-        predict = fit(_flat(x[:, :split]), _flat(actions[:, :split]), key_fit, steps=steps)
+        predict, _ = fit(_flat(x[:, :split]), _flat(actions[:, :split]), key_fit, steps=steps)
         err = {name: float(jnp.mean((predict(_flat(x[:, sl])) - _flat(actions[:, sl])) ** 2))
                for name, sl in (("train_mse", slice(None, split)), ("held_out_mse", slice(split, None)))}
 
