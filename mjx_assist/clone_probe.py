@@ -121,15 +121,20 @@ def probe(robot: str, demos: int, envs: int, noise: float, seed: int, steps: int
     return out
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def add_clone_args(p: argparse.ArgumentParser, demos_help: str):
+    """The flags of the clone's data and fit, shared with warm_start_probe."""
     p.add_argument("--robot", default="jaco", help=f"one of: {', '.join(ROBOTS)}")
-    p.add_argument("--demos", type=int, default=128, help="feeder episodes recorded (a quarter held out)")
-    p.add_argument("--envs", type=int, default=16, help="episodes each clone is run for")
+    p.add_argument("--demos", type=int, default=128, help=demos_help)
     p.add_argument("--noise", type=float, default=0.3, help="std of the noise on the feeder's acted actions")
     p.add_argument("--fit-steps", type=int, default=4000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", help="write the result here")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_clone_args(p, "feeder episodes recorded (a quarter held out)")
+    p.add_argument("--envs", type=int, default=16, help="episodes each clone is run for")
     args = p.parse_args(argv)
     if args.robot not in ROBOTS:
         p.error(f"unknown robot {args.robot!r}; valid: {', '.join(ROBOTS)}")

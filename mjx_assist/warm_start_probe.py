@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.clone_probe import collect, fit
+from mjx_assist.clone_probe import add_clone_args, collect, fit
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.training import Trainer
@@ -74,15 +74,10 @@ def probe(robot: str, method: str, preset: str, epochs: int, demos: int, noise: 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--robot", default="jaco", help=f"one of: {', '.join(ROBOTS)}")
+    add_clone_args(p, "feeder episodes the clone is fitted to")
     p.add_argument("--method", default="ppo-ppo", help=f"one of: {', '.join(METHODS)}")
     p.add_argument("--preset", default="paper", help=f"one of: {', '.join(PRESETS)}")
     p.add_argument("--epochs", type=int, default=12)
-    p.add_argument("--demos", type=int, default=128, help="feeder episodes the clone is fitted to")
-    p.add_argument("--noise", type=float, default=0.3, help="std of the noise on the feeder's acted actions")
-    p.add_argument("--fit-steps", type=int, default=4000)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", help="write the curves here")
     args = p.parse_args(argv)
     for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                ("preset", args.preset, PRESETS)):

@@ -64,3 +64,19 @@ def test_warm_start_puts_the_clone_in_the_caregivers_policy_mean():
     _, wrong = fit(jnp.zeros((4, 5)), jnp.zeros((4, 2)), kf, steps=1)
     with pytest.raises(ValueError, match="does not match the caregiver's policy network"):
         with_clone(carry, wrong)
+
+
+@pytest.mark.parametrize("module, args, message", [
+    ("clone_probe", ["--robot", "kuka"], "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
+    ("clone_probe", ["--demos", "1"], "--demos must be at least 2"),
+    ("warm_start_probe", ["--method", "sac"], "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv"),
+    ("warm_start_probe", ["--epochs", "0"], "--epochs, --demos and --fit-steps must be at least 1"),
+])
+def test_probe_clis_refuse_bad_input_in_one_line(module, args, message, capsys):
+    import importlib
+
+    with pytest.raises(SystemExit) as stop:
+        importlib.import_module(f"mjx_assist.{module}").main(args)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
