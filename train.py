@@ -16,7 +16,8 @@ import sys
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.checkpoint import read_config
-from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
+from mjx_assist.agents.networks import INITS
+from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
 from mjx_assist.run_log import ProgressBar
 
@@ -28,6 +29,11 @@ def parse(argv=None):
     p.add_argument("--preset", default="fast", help=f"one of: {', '.join(PRESETS)}")
     p.add_argument("--robot-angles", default="wrapped",
                    help="caregiver's arm angles in its observation: wrapped (as upstream) or sincos (a deviation)")
+    p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")
+    p.add_argument("--pi-out-scale", type=float, help="factor on the policy output layer's initial weights; "
+                   "default 0.01")
+    p.add_argument("--lockstep", action="store_true",
+                   help="start every env at step 0 (default: staggered first episodes, RunConfig.stagger_starts)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num-seeds", type=int, help="seeds trained together (vmapped); default 1")
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
@@ -57,7 +63,8 @@ def parse(argv=None):
                 cfg = cfg.with_run(devices=args.devices)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
-                                   ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES)):
+                                   ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES),
+                                   ("init", args.init, INITS)):
             if value not in valid:
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
@@ -65,8 +72,10 @@ def parse(argv=None):
                                  ("checkpoint_every", args.checkpoint_every), ("devices", args.devices))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
+        run["stagger_starts"] = not args.lockstep
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles)
-        return TrainConfig.preset(args.preset, method=args.method, env=env, **run), False, args
+        ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
+        return TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run), False, args
     except ValueError as e:
         p.error(str(e))
 

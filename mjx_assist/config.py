@@ -10,6 +10,7 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 
+from mjx_assist.agents.networks import INITS
 from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES, ROBOT_ANGLES
 from mjx_assist.envs.robots import ROBOTS
 
@@ -51,6 +52,14 @@ class PPOConfig:
     """Full-batch value steps per epoch."""
     log_std_init: float = -0.5
     """Initial state-independent log standard deviation of the Gaussian policy."""
+    init: str = "spinning_up"
+    """Initialisation of every layer of the policy, value and posterior networks: "spinning_up" (PyTorch's
+    nn.Linear default, weights and biases from U(-1/sqrt(fan_in), 1/sqrt(fan_in)), as Spinning Up's PPO has)
+    or "flax" (lecun-normal kernels, zero biases; this project's init before 2026-12-16)."""
+    pi_out_scale: float = 0.01
+    """Factor on the initial weights and biases of the policy mean's output layer. Small values start the
+    policy with mean actions near zero: a large initial mean drifts the arm and spills the food before
+    anything is learned (docs/results.md). 1.0 is the plain init."""
 
 
 @dataclass(frozen=True)
@@ -81,7 +90,8 @@ class LatentConfig:
 @dataclass(frozen=True)
 class RunConfig:
     seed: int = 0
-    """Base seed; seed i of a multi-seed run uses seed + i."""
+    """Base seed. Seed i of a multi-seed run draws its randomness from fold_in(PRNGKey(seed), i), so runs
+    with different base seeds share no seed, and seed i is the same whatever num_seeds is."""
     num_seeds: int = 1
     """Independent runs trained together in one process (vmapped)."""
     total_steps: int = 6_000_000
@@ -90,6 +100,10 @@ class RunConfig:
     """Parallel environments per seed."""
     steps_per_env: int = 25
     """Steps each environment takes per epoch; an epoch is num_envs × steps_per_env env steps."""
+    stagger_starts: bool = True
+    """Spread the first episodes' lengths over [1, 200] (env i of each seed starts at step i mod 200), so that
+    episodes end at every step instead of all together every 200 steps; the truncated first episodes are
+    left out of the episode metrics. False: every env starts at step 0 (lockstep)."""
     log_every: int = 1
     """Epochs per jitted call; metrics and progress are reported after each call."""
     checkpoint_every: int = 10
@@ -117,9 +131,11 @@ class TrainConfig:
         _choice("env.robot", self.env.robot, ROBOTS)
         _choice("env.human", self.env.human, HUMAN_MODES)
         _choice("env.robot_angles", self.env.robot_angles, ROBOT_ANGLES)
+        _choice("ppo.init", self.ppo.init, INITS)
         p, z, r = self.ppo, self.latent, self.run
         for name, value in [("ppo.pi_lr", p.pi_lr), ("ppo.vf_lr", p.vf_lr), ("ppo.target_kl", p.target_kl),
-                            ("ppo.clip_ratio", p.clip_ratio), ("latent.posterior_lr", z.posterior_lr)]:
+                            ("ppo.clip_ratio", p.clip_ratio), ("latent.posterior_lr", z.posterior_lr),
+                            ("ppo.pi_out_scale", p.pi_out_scale)]:
             _check(value > 0, f"{name} must be positive, got {value}")
         for name, value in [("ppo.gamma", p.gamma), ("ppo.lam", p.lam), ("latent.epsilon", z.epsilon)]:
             _check(0 <= value <= 1, f"{name} must be in [0, 1], got {value}")
@@ -179,9 +195,14 @@ class TrainConfig:
         parts = {"env": EnvConfig, "ppo": PPOConfig, "latent": LatentConfig, "run": RunConfig}
         kw = {}
         for name, part in parts.items():
-            values = d.get(name, {})
+            values = {**_BEFORE_FIELD.get(name, {}), **d.get(name, {})}
             kw[name] = part(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
         return cls(method=d["method"], **kw)
+
+
+# What a config written before a field existed meant (the defaults have changed since): such a run was
+# initialised, and started its envs, the old way.
+_BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0}, "run": {"stagger_starts": False}}
 
 
 def _choice(name, value, valid):

@@ -113,7 +113,8 @@ def _tensorboard(run_dir):
 
 
 class ProgressBar:
-    """A one-line progress bar on stderr: env steps, steps/s and the latest mean episode return."""
+    """A one-line progress bar on stderr: env steps, steps/s, the latest mean episode return and the seeds
+    that stopped updating (non-finite losses or parameters)."""
 
     def __init__(self, total_steps: int, width: int = 30, stream=None):
         import sys
@@ -131,6 +132,9 @@ class ProgressBar:
         bar = "#" * int(frac * self.width) + "-" * (self.width - int(frac * self.width))
         line = (f"[{bar}] {100 * frac:5.1f}% {steps:,}/{self.total:,} steps | "
                 f"{metrics.get('perf/sps', float('nan')):,.0f} steps/s | return {self.last_return:.2f}")
+        stopped = metrics.get("train/stopped_seeds")
+        if stopped:
+            line += f" | stopped (non-finite): seed {', '.join(map(str, stopped))}"
         self.stream.write(("\r" + line) if self.tty else (line + "\n"))
         if self.tty and frac >= 1.0:
             self.stream.write("\n")

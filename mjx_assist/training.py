@@ -10,6 +10,7 @@ checkpoint continues exactly as if it had not stopped.
 from __future__ import annotations
 
 import pathlib
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -37,6 +38,7 @@ class TrainCarry:
     agents: dict[str, Any]  # AgentState per agent, leaves [S, ...]
     rollout: RolloutCarry
     epoch: jax.Array  # epochs done
+    stopped: jax.Array  # [S] seeds whose update went non-finite once: they no longer update
 
 
 class Trainer:
@@ -48,14 +50,18 @@ class Trainer:
         if env is None:
             env = make_env(cfg.env.robot, human=cfg.env.human, robot_angles=cfg.env.robot_angles)
         self.env = env
-        self.wrapped = BatchedAutoReset(self.env)
+        self.num_seeds, self.num_envs = cfg.run.num_seeds, cfg.run.num_envs
+        # Staggered starts: env i of a seed begins at step i mod L of its first episode, so at most
+        # ceil(B / L) episodes of a seed end on any step, and only that many resets and styles are drawn.
+        length = self.env.episode_steps
+        ends_per_step = -(-self.num_envs // length) if cfg.run.stagger_starts else None
+        self.wrapped = BatchedAutoReset(self.env, None if ends_per_step is None else ends_per_step * self.num_seeds)
         self.learners = make_learners(cfg, self.env.obs_size, self.env.action_size)
         method = METHODS[cfg.method]
-        self.num_seeds, self.num_envs = cfg.run.num_seeds, cfg.run.num_envs
         self.terms = tuple(k for k in EPISODE_TERMS if k in self._metric_keys())
         self.sample_latents = make_latent_sampler(self.learners["human"], cfg.latent, method.adversarial)
         self.rollout = make_rollout(self.wrapped, self.learners, self.sample_latents, self.num_seeds,
-                                    cfg.run.steps_per_env, self.terms)
+                                    cfg.run.steps_per_env, self.terms, ends_per_step)
         self.mesh = sharding.make_mesh(cfg.run.devices)
         self._reset = jax.jit(jax.vmap(self.env.reset))
         if self.mesh is None:
@@ -86,7 +92,8 @@ class Trainer:
         return self._init_jit(seed, env)
 
     def _keys(self, seed):
-        seed_keys = jax.vmap(jax.random.PRNGKey)(seed + jnp.arange(self.num_seeds))
+        # seed i of base seed s: fold_in(PRNGKey(s), i), disjoint from every other base seed's
+        seed_keys = jax.vmap(lambda i: jax.random.fold_in(jax.random.PRNGKey(seed), i))(jnp.arange(self.num_seeds))
         keys = jax.vmap(lambda k: jax.random.split(k, 5))(seed_keys)
         return tuple(keys[:, i] for i in range(5))
 
@@ -103,13 +110,19 @@ class Trainer:
         }
         if env is None:
             env = self.wrapped.reset(self._env_keys(seed))
+        start = jnp.zeros(S * B, jnp.int32)
+        if self.cfg.run.stagger_starts:
+            start = jnp.tile(jnp.arange(B, dtype=jnp.int32) % self.env.episode_steps, S)
+            env = env.replace(info={**env.info, "step": start})
         obs_h = split_seeds(env.obs["human"], S)
         states = self._pick_states(k_states, obs_h.reshape(S, B, 1, -1))
         k_z, k_run = jax.vmap(jax.random.split, out_axes=1)(k_run)
         z = self.sample_latents(k_z, agents["human"].params, states, B)
         episode = {k: jnp.zeros((S, B)) for k in ("return", *self.terms)}
-        rollout = RolloutCarry(env=env, z=z, value_states=states, episode=episode, key=k_run)
-        return TrainCarry(agents=agents, rollout=rollout, epoch=jnp.zeros((), jnp.int32))
+        rollout = RolloutCarry(env=env, z=z, value_states=states, episode=episode,
+                               counted=split_seeds(start == 0, S), key=k_run)
+        return TrainCarry(agents=agents, rollout=rollout, epoch=jnp.zeros((), jnp.int32),
+                          stopped=jnp.zeros(S, bool))
 
     def _pick_states(self, keys, obs):
         """[S, N, o]: N receiver observations drawn from obs [S, T, B, o] of each seed."""
@@ -143,6 +156,14 @@ class Trainer:
             update = jax.vmap(lambda st, tr, boot, k, a=agent, lrn=learner: self._update_agent(lrn, a, st, tr, boot, k))
             agents[agent], m = update(carry.agents[agent], seed_major, bootstrap[agent], key)
             metrics.update({f"train/{agent}/{k}": v for k, v in m.items()})
+        # NaN guard: a seed whose losses or new parameters are not all finite keeps its last good state and
+        # stops updating for good; its loss metrics read NaN from then on, so no mean over seeds hides it
+        finite = _all_finite_per_seed((metrics, {a: agents[a].params for a in AGENTS}))
+        stopped = carry.stopped | ~finite
+        agents = {a: jax.tree.map(lambda new, old: _where_seed(stopped, old, new), agents[a], carry.agents[a])
+                  for a in AGENTS}
+        metrics = {k: jnp.where(stopped, jnp.nan, v) for k, v in metrics.items()}
+        metrics["train/stopped"] = stopped.astype(jnp.float32)
         states = self._pick_states(k_states, seed_major["obs"]["human"])
         rollout = rollout.replace(value_states=states, key=key_next)
 
@@ -150,7 +171,7 @@ class Trainer:
         metrics["train/episodes"] = episodes
         for k in ("return", "task_success", *self.terms):
             metrics[f"train/episode_{k}"] = jnp.where(episodes > 0, stats[k] / jnp.maximum(episodes, 1.0), jnp.nan)
-        return TrainCarry(agents=agents, rollout=rollout, epoch=carry.epoch + 1), metrics
+        return TrainCarry(agents=agents, rollout=rollout, epoch=carry.epoch + 1, stopped=stopped), metrics
 
     def _update_agent(self, learner, agent, state, traj, bootstrap, key):
         """One seed: traj leaves [T, B, ...]."""
@@ -223,6 +244,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
         steps_per_epoch = cfg.steps_per_epoch
         compile_s = None
         last = None
+        reported = np.flatnonzero(np.asarray(carry.stopped))  # seeds stopped before a resume
         while epoch < cfg.num_epochs:
             n = min(cfg.run.log_every, cfg.num_epochs - epoch)
             t0 = time.perf_counter()
@@ -237,9 +259,15 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
             if log is not None:
                 log.append(epoch, steps_per_epoch, rows, sps)
+            last = seed_means({k: v[-1] for k, v in rows.items()})
+            stopped = np.flatnonzero(rows["train/stopped"][-1] > 0)
+            for s in np.setdiff1d(stopped, reported):
+                first = epoch + 1 + int(np.argmax(rows["train/stopped"][:, s] > 0))
+                print(f"train: seed {s} stopped updating at epoch {first}: its losses or parameters became "
+                      "non-finite (metrics.csv: train/stopped)", file=sys.stderr)
+            reported = stopped
             epoch += n
-            last = {k: _finite_mean(v[-1]) for k, v in rows.items()}
-            last.update({"perf/sps": sps, "perf/compile_s": compile_s})
+            last.update({"perf/sps": sps, "perf/compile_s": compile_s, "train/stopped_seeds": stopped.tolist()})
             if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
                 store.save(epoch, carry, cfg)
             if progress_fn is not None and primary:
@@ -253,8 +281,24 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     return {"metrics": last, "checkpoint": checkpoint, "run_dir": str(run_dir), "epochs": epoch}
 
 
-def _finite_mean(x) -> float:
-    """Mean over seeds, ignoring NaN (epochs in which no episode ended)."""
-    x = np.asarray(x, np.float64)
-    x = x[np.isfinite(x)]
-    return float(x.mean()) if x.size else float("nan")
+def _all_finite_per_seed(tree) -> jax.Array:
+    """[S]: whether every leaf (leading seed axis) of the tree is finite for each seed."""
+    leaves = [jnp.isfinite(x).reshape(x.shape[0], -1).all(1) for x in jax.tree.leaves(tree) if x.size]
+    return jnp.stack(leaves).all(0)
+
+
+def _where_seed(mask, a, b):
+    return jnp.where(mask.reshape(mask.shape + (1,) * (a.ndim - 1)), a, b)
+
+
+def seed_means(row: dict) -> dict:
+    """Means over seeds of one epoch's metrics (each [S]). Episode metrics skip the seeds in which no
+    episode ended that epoch; every other NaN (a stopped seed's losses) makes its mean NaN."""
+    has_episodes = np.asarray(row["train/episodes"]) > 0
+    out = {}
+    for k, v in row.items():
+        v = np.asarray(v, np.float64)
+        if k.startswith("train/episode_"):
+            v = v[has_episodes]
+        out[k] = float(v.mean()) if v.size else float("nan")
+    return out

@@ -16,6 +16,7 @@ LENGTH = 10
 
 
 class ProbeEnv:
+    episode_steps = LENGTH
     def __init__(self):
         self.obs_size = {"robot": 3, "human": 3}
         self.action_size = {"robot": 2, "human": 2}

@@ -81,9 +81,11 @@ def test_no_early_stop_under_a_loose_target():
     ppo = PPOConfig(pi_lr=1e-4, target_kl=10.0, train_pi_iters=30)
     learner = Learner(4, 2, ppo, (16, 16))
     state = learner.init(jax.random.PRNGKey(0))
-    _, metrics = jax.jit(learner.update)(state, make_batch(learner, state.params), jax.random.PRNGKey(1))
+    new, metrics = jax.jit(learner.update)(state, make_batch(learner, state.params), jax.random.PRNGKey(1))
     assert int(metrics["pi_iters"]) == 30 and float(metrics["early_stop"]) == 0.0
-    assert float(metrics["kl"]) > 0  # the policy moved
+    moved = [float(jnp.abs(a - b).max()) for a, b in zip(jax.tree.leaves(new.params["pi"]),
+                                                         jax.tree.leaves(state.params["pi"]))]
+    assert min(moved) > 1e-4  # every layer of the policy moved
 
 
 def test_posterior_recovers_latent_on_synthetic_problem():
@@ -153,3 +155,26 @@ def test_configs_are_frozen_and_validated():
     paper = TrainConfig.preset("paper")
     assert paper.steps_per_epoch == 4000 and paper.num_epochs == 1500
     assert TrainConfig.from_json(paper.to_json()) == paper
+
+
+def test_spinning_up_init_is_pytorch_linear_default():
+    """Every weight and bias from U(−1/√fan_in, 1/√fan_in), as PyTorch's nn.Linear; the policy's output
+    layer times ppo.pi_out_scale; "flax" keeps lecun-normal kernels and zero biases."""
+    learner = Learner(400, 7, PPOConfig(init="spinning_up", pi_out_scale=0.01), (256, 64))
+    pi = learner.init(jax.random.PRNGKey(0)).params["pi"]["params"]["MLP_0"]
+    for name, fan_in, scale in (("Dense_0", 400, 1.0), ("Dense_1", 256, 1.0), ("Dense_2", 64, 0.01)):
+        bound = scale / np.sqrt(fan_in)
+        for part in ("kernel", "bias"):
+            w = np.asarray(pi[name][part])
+            assert np.abs(w).max() <= bound and np.abs(w).max() > 0.9 * bound, (name, part)
+        assert np.std(pi[name]["kernel"]) == pytest.approx(bound / np.sqrt(3), rel=0.1)  # uniform, not normal
+    flax = Learner(400, 7, PPOConfig(init="flax", pi_out_scale=1.0), (256, 64)).init(jax.random.PRNGKey(0))
+    dense0 = flax.params["pi"]["params"]["MLP_0"]["Dense_0"]
+    assert not np.any(np.asarray(dense0["bias"]))
+    assert np.std(dense0["kernel"]) == pytest.approx(1 / np.sqrt(400), rel=0.1)
+    # the initial mean action: about 0.01 of a plain init's on the same inputs
+    x = jax.random.normal(jax.random.PRNGKey(1), (256, 400))
+    small = learner.distribution(learner.init(jax.random.PRNGKey(2)).params, x, jnp.zeros((256, 0)))[0]
+    plain = Learner(400, 7, PPOConfig(pi_out_scale=1.0), (256, 64))
+    big = plain.distribution(plain.init(jax.random.PRNGKey(2)).params, x, jnp.zeros((256, 0)))[0]
+    assert float(jnp.sqrt(jnp.mean(small**2))) == pytest.approx(0.01 * float(jnp.sqrt(jnp.mean(big**2))), rel=1e-3)

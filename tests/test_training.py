@@ -27,10 +27,11 @@ def probe_cfg(tmp_path, name="run", **kw):
 
 
 def corner_spread(alpha):
+    # 60 epochs: the policy's small output layer (ppo.pi_out_scale) makes z matter later than a plain init
     cfg = TrainConfig.preset("fast", method="ppo-lppo", latent=LatentConfig(alpha=alpha), num_envs=32,
-                             steps_per_env=10, total_steps=32 * 10 * 30, log_every=30, checkpoint_every=30)
+                             steps_per_env=10, total_steps=32 * 10 * 60, log_every=60, checkpoint_every=60)
     trainer = Trainer(cfg, ProbeEnv())
-    carry, metrics = trainer.run(trainer.init(0), jnp.int32(30))
+    carry, metrics = trainer.run(trainer.init(0), jnp.int32(60))
     params = jax.tree.map(lambda x: x[0], carry.agents["human"].params)
     obs = jnp.tile(jnp.array([[0.5, 0.0, 0.0]]), (4, 1))
     mean, _ = trainer.learners["human"].distribution(params, obs, CORNERS)
@@ -126,3 +127,44 @@ def test_robot_angles_config_reaches_the_caregiver(tmp_path):
     assert carry.rollout.env.obs["robot"].shape == (2, 32)
     kernels = [x.shape for x in jax.tree.leaves(carry.agents["robot"].params) if x.ndim == 3]
     assert (1, 32, 64) in kernels  # [seeds, inputs, hidden] of the first policy and value layers
+
+
+def test_seeds_of_different_base_seeds_are_disjoint(tmp_path):
+    """--seed 0 and --seed 1 with --num-seeds 5 share no seed; seed i is the same whatever num_seeds is."""
+    keys = lambda seed, n: np.asarray(Trainer(probe_cfg(tmp_path, num_seeds=n, seed=seed), ProbeEnv())._keys(seed)[0])
+    a, b = keys(0, 5), keys(1, 5)
+    assert not {tuple(k) for k in a} & {tuple(k) for k in b}
+    np.testing.assert_array_equal(keys(0, 3), a[:3])
+
+
+def test_a_seed_that_goes_non_finite_stops_and_is_named(tmp_path, capsys):
+    """A NaN injected into one seed's caregiver policy stops that seed (its state is kept as it was); the
+    other seed trains on; the CSV, the progress metrics and a one-line message name it."""
+    cfg = probe_cfg(tmp_path, method="ppo-lppo", num_seeds=2, total_steps=8 * 10 * 2)
+    train(cfg, env=ProbeEnv())
+    trainer = Trainer(cfg, ProbeEnv())
+    store = Checkpoints(tmp_path / "run")
+    carry = store.restore(trainer.init(0))
+    bias = carry.agents["robot"].params["pi"]["params"]["MLP_0"]["Dense_2"]["bias"]
+    poisoned = jax.tree.map(lambda x: x, carry)
+    poisoned.agents["robot"].params["pi"]["params"]["MLP_0"]["Dense_2"]["bias"] = np.asarray(bias).copy()
+    poisoned.agents["robot"].params["pi"]["params"]["MLP_0"]["Dense_2"]["bias"][1, 0] = np.nan
+    store.save(3, poisoned.replace(epoch=np.int32(3)), cfg)  # as if epoch 3 had produced the NaN
+    store.close()
+    seen = []
+    out = train(cfg.with_run(total_steps=8 * 10 * 6), env=ProbeEnv(), resume=True,
+                progress_fn=lambda steps, m: seen.append(m))
+    assert "train: seed 1 stopped updating at epoch 4" in capsys.readouterr().err
+    assert seen[-1]["train/stopped_seeds"] == [1] and out["metrics"]["train/stopped_seeds"] == [1]
+    with open(tmp_path / "run" / "metrics.csv") as f:
+        rows = [r for r in csv.DictReader(f) if int(r["epoch"]) > 3]
+    assert [float(r["train/stopped"]) for r in rows] == [0.0, 1.0] * 3
+    assert all(np.isnan(float(r["train/robot/pi_loss"])) == (r["seed"] == "1") for r in rows)
+    assert np.isnan(seen[-1]["train/robot/pi_loss"])  # the mean over seeds does not hide the stopped seed
+    final = Checkpoints(tmp_path / "run").restore(trainer.init(0))
+    for x, y, z in zip(jax.tree.leaves(final.agents), jax.tree.leaves(poisoned.agents),
+                       jax.tree.leaves(carry.agents)):
+        np.testing.assert_array_equal(np.asarray(x)[1], np.asarray(y)[1])  # seed 1 frozen, NaN and all
+    moved = [np.abs(np.asarray(x)[0] - np.asarray(z)[0]).max() for x, z in
+             zip(jax.tree.leaves(final.agents["robot"].params), jax.tree.leaves(carry.agents["robot"].params))]
+    assert max(moved) > 0  # seed 0 went on learning

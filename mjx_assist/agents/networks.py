@@ -1,5 +1,12 @@
 """Flax modules of the learners: tanh MLPs, a Gaussian policy with a state-independent log-std, a value
-function and the diagonal-Gaussian posterior q(z | s, a)."""
+function and the diagonal-Gaussian posterior q(z | s, a).
+
+Initialisation (`scheme`): "spinning_up" draws every weight and bias from U(−1/√fan_in, 1/√fan_in), the
+default of PyTorch's `nn.Linear`, which Spinning Up's PPO uses; "flax" is flax's default (lecun-normal
+kernels, zero biases), which this project used before. `out_scale` multiplies the initial weights and
+biases of the policy mean's output layer: a small value starts the policy near a zero mean action
+(docs/results.md).
+"""
 
 from __future__ import annotations
 
@@ -7,18 +14,46 @@ from collections.abc import Sequence
 
 import distrax
 import flax.linen as nn
+import jax
 import jax.numpy as jnp
+
+INITS = ("spinning_up", "flax")
+
+
+def _symmetric_uniform(bound: float):
+    def init(key, shape, dtype=jnp.float32):
+        return jax.random.uniform(key, shape, dtype, -bound, bound)
+
+    return init
+
+
+def _scaled(init, scale: float):
+    return lambda key, shape, dtype=jnp.float32: scale * init(key, shape, dtype)
+
+
+def dense(features: int, fan_in: int, init: str, scale: float = 1.0) -> nn.Dense:
+    """A Dense layer initialised as `init` names, its initial weights and biases times `scale`."""
+    if init == "spinning_up":
+        bound = 1.0 / fan_in**0.5
+        kernel, bias = _symmetric_uniform(bound), _symmetric_uniform(bound)
+    elif init == "flax":
+        kernel, bias = nn.initializers.lecun_normal(), nn.initializers.zeros_init()
+    else:
+        raise ValueError(f"unknown init {init!r}; valid: {', '.join(INITS)}")
+    return nn.Dense(features, kernel_init=_scaled(kernel, scale), bias_init=_scaled(bias, scale))
 
 
 class MLP(nn.Module):
     hidden: Sequence[int]
     out: int
+    scheme: str = "spinning_up"  # the initialisation, one of INITS
+    out_scale: float = 1.0
 
     @nn.compact
     def __call__(self, x):
         for h in self.hidden:
-            x = nn.tanh(nn.Dense(h)(x))
-        return nn.Dense(self.out)(x)
+            x = nn.tanh(dense(h, x.shape[-1], self.scheme)(x))
+        return dense(self.out, x.shape[-1], self.scheme, self.out_scale)(x)
 
 
 class GaussianPolicy(nn.Module):
@@ -27,20 +62,23 @@ class GaussianPolicy(nn.Module):
     hidden: Sequence[int]
     action_dim: int
     log_std_init: float
+    scheme: str = "spinning_up"  # the initialisation, one of INITS
+    out_scale: float = 1.0
 
     @nn.compact
     def __call__(self, x):
-        mean = MLP(self.hidden, self.action_dim)(x)
+        mean = MLP(self.hidden, self.action_dim, self.scheme, self.out_scale)(x)
         log_std = self.param("log_std", nn.initializers.constant(self.log_std_init), (self.action_dim,))
         return mean, jnp.broadcast_to(log_std, mean.shape)
 
 
 class Value(nn.Module):
     hidden: Sequence[int]
+    scheme: str = "spinning_up"  # the initialisation, one of INITS
 
     @nn.compact
     def __call__(self, x):
-        return MLP(self.hidden, 1)(x)[..., 0]
+        return MLP(self.hidden, 1, self.scheme)(x)[..., 0]
 
 
 class Posterior(nn.Module):
@@ -48,10 +86,11 @@ class Posterior(nn.Module):
 
     hidden: Sequence[int]
     latent_dim: int
+    scheme: str = "spinning_up"  # the initialisation, one of INITS
 
     @nn.compact
     def __call__(self, x):
-        out = MLP(self.hidden, 2 * self.latent_dim)(x)
+        out = MLP(self.hidden, 2 * self.latent_dim, self.scheme)(x)
         mean, log_std = jnp.split(out, 2, axis=-1)
         # bounded so that the likelihood cannot blow up on a latent it has nearly memorised
         return mean, jnp.clip(log_std, -5.0, 2.0)

@@ -81,11 +81,11 @@ class Learner:
         self.obs_dim, self.action_dim, self.latent_dim = obs_dim, action_dim, latent_dim
         self.ppo, self.latent = ppo, latent
         self.alpha = latent.alpha if latent_dim else 0.0
-        self.pi_net = GaussianPolicy(tuple(hidden), action_dim, ppo.log_std_init)
-        self.v_net = Value(tuple(hidden))
+        self.pi_net = GaussianPolicy(tuple(hidden), action_dim, ppo.log_std_init, ppo.init, ppo.pi_out_scale)
+        self.v_net = Value(tuple(hidden), ppo.init)
         self.opt = {"pi": optax.adam(ppo.pi_lr), "v": optax.adam(ppo.vf_lr)}
         if latent_dim:
-            self.q_net = Posterior(tuple(latent.posterior_hidden), latent_dim)
+            self.q_net = Posterior(tuple(latent.posterior_hidden), latent_dim, ppo.init)
             self.opt["q"] = optax.adam(latent.posterior_lr)
 
     # ---------------------------------------------------------------------------------------------- acting

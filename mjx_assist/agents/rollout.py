@@ -26,6 +26,7 @@ class RolloutCarry:
     z: jax.Array  # [S, B, d] the receiver's style for the current episodes
     value_states: jax.Array  # [S, N, o_human] recent receiver states, for the adversary
     episode: dict[str, jax.Array]  # running sums of the current episodes, [S, B]
+    counted: jax.Array  # [S, B] the current episode started at a reset (a staggered first one does not)
     key: jax.Array  # [S] one key per seed
 
 
@@ -61,13 +62,35 @@ def make_latent_sampler(human, latent_cfg, adversarial: bool) -> Callable:
     return sample
 
 
+def redraw_latents(sample_latents: Callable, keys, params, states, z, done, max_new: int | None):
+    """z [S, B, d] with a new style for every env whose episode ended (done [S, B]). With staggered starts
+    only a few episodes of a seed end on a step, and styles are drawn `max_new` at a time (repeated while
+    ended envs are left), since the adversary's search costs M × N receiver values per style; None draws
+    one for every env."""
+    num_envs = done.shape[1]
+    if max_new is None or max_new >= num_envs or not z.shape[-1]:
+        return jnp.where(done[..., None], sample_latents(keys, params, states, num_envs), z)
+
+    def body(carry):
+        i, z, left = carry
+        idx = jax.vmap(lambda d: jnp.nonzero(d, size=max_new, fill_value=num_envs)[0])(left)
+        new = sample_latents(jax.vmap(jax.random.fold_in, (0, None))(keys, i), params, states, max_new)
+        z = jax.vmap(lambda zz, j, n: zz.at[j].set(n, mode="drop"))(z, idx, new)
+        left = jax.vmap(lambda lf, j: lf.at[j].set(False, mode="drop"))(left, idx)
+        return i + 1, z, left
+
+    return jax.lax.while_loop(lambda c: jnp.any(c[2]), body, (jnp.int32(0), z, done))[1]
+
+
 def make_rollout(wrapped_env, learners: dict, sample_latents: Callable, num_seeds: int, steps: int,
-                 episode_keys: tuple[str, ...]):
+                 episode_keys: tuple[str, ...], max_new_episodes: int | None = None):
     """rollout(carry, params) -> (carry, trajectory, epoch stats).
 
     trajectory (leaves [T, S, B, ...]): obs, z, action, logp, value, final_value per agent (z is the
     receiver's for both; the caregiver sees an empty one), reward, done. Epoch stats [S]: the number of
-    episodes that ended and the sums of their returns, reward terms and task success."""
+    episodes that ended and the sums of their returns, reward terms and task success, over the episodes
+    that started at a reset (`carry.counted`). `max_new_episodes`: the most episodes of a seed that can end
+    on one step (None: any number)."""
     robot, human = learners["robot"], learners["human"]
 
     def step(state, _):
@@ -91,7 +114,8 @@ def make_rollout(wrapped_env, learners: dict, sample_latents: Callable, num_seed
         # a new style for each episode that starts; the adversary's search only runs on such steps
         z = jax.lax.cond(
             jnp.any(done),
-            lambda: jnp.where(done[..., None], sample_latents(key_z, params["human"], c.value_states, done.shape[1]), c.z),
+            lambda: redraw_latents(sample_latents, key_z, params["human"], c.value_states, c.z, done,
+                                   max_new_episodes),
             lambda: c.z,
         )
 
@@ -99,7 +123,7 @@ def make_rollout(wrapped_env, learners: dict, sample_latents: Callable, num_seed
         for k in episode_keys:
             running[k] = c.episode[k] + split_seeds(stepped.metrics[k], num_seeds)
         success = split_seeds(stepped.info["task_success"], num_seeds)
-        ended = done.astype(jnp.float32)
+        ended = (done & c.counted).astype(jnp.float32)
         stats = {
             "episodes": stats["episodes"] + ended.sum(1),
             "task_success": stats["task_success"] + (success * ended).sum(1),
@@ -115,7 +139,7 @@ def make_rollout(wrapped_env, learners: dict, sample_latents: Callable, num_seed
             "final_value": {"robot": final_r, "human": final_h},
             "reward": reward, "done": done,
         }
-        c = c.replace(env=env, z=z, episode=episode, key=key_next)
+        c = c.replace(env=env, z=z, episode=episode, counted=c.counted | done, key=key_next)
         return (c, params, stats), traj
 
     def rollout(c: RolloutCarry, params):

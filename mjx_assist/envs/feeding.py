@@ -59,6 +59,8 @@ class FeedingEnv:
     """`make_env(robot, human=...)` builds one. `reset(key)` and `step(state, action)` are pure and can be
     jitted and vmapped; `action` is {"robot": (7,), "human": (4,)}."""
 
+    episode_steps = EPISODE_STEPS  # every episode ends by this time limit, none earlier
+
     def __init__(
         self,
         robot: str,

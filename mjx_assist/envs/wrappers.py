@@ -9,12 +9,15 @@ import jax.numpy as jnp
 class BatchedAutoReset:
     """Steps a batch of envs and replaces each finished one with a fresh reset.
 
-    All envs of a training batch start together and episodes have a fixed length, so they finish on the
-    same step: the fresh resets are computed only on steps where some env is done (a real branch, not a
-    select over both), and every reset draws new randomness from the finished state's own key."""
+    The fresh resets are computed only on steps where some env is done (a real branch, not a select over
+    both), and every reset draws new randomness from the finished state's own key. `max_resets`: with
+    staggered starts and fixed-length episodes only a few envs finish on a step, and resets are computed
+    for that many at a time (repeated while finished envs are left, should more finish); None resets the
+    whole batch where any finished (envs that start together finish together)."""
 
-    def __init__(self, env):
+    def __init__(self, env, max_resets: int | None = None):
         self.env = env
+        self.max_resets = max_resets
 
     def reset(self, keys: jax.Array):
         return jax.vmap(self.env.reset)(keys)
@@ -26,17 +29,32 @@ class BatchedAutoReset:
         """(next state, stepped state): the second is the state the step reached, before any reset
         replaced it. Learners bootstrap their value targets from its observation where an episode was cut
         by the time limit, and read the finished episode's info (task success) from it."""
-        state = jax.vmap(self.env.step)(state, action)
-        stepped = state
+        stepped = jax.vmap(self.env.step)(state, action)
+        batch = stepped.done.shape[0]
+        keys = jax.vmap(lambda k, t: jax.random.fold_in(k, t))(stepped.info["key"], stepped.info["step"])
 
-        def reset_done(state):
-            keys = jax.vmap(lambda k, t: jax.random.fold_in(k, t))(state.info["key"], state.info["step"])
+        def reset_all(s):
             fresh = jax.vmap(self.env.reset)(keys)
-            # Keep this step's reward, done and metrics (the learner needs them); restart the rest.
-            mixed = jax.tree.map(lambda f, s: _where(state.done, f, s), fresh, state)
-            return mixed.replace(reward=state.reward, done=state.done, metrics=state.metrics)
+            return jax.tree.map(lambda f, x: _where(s.done, f, x), fresh, s)
 
-        return jax.lax.cond(jnp.any(state.done), reset_done, lambda s: s, state), stepped
+        def reset_some(s):
+            # max_resets at a time, looping while any finished env is left: one traced copy of reset
+            def body(carry):
+                s, left = carry
+                idx = jnp.nonzero(left, size=self.max_resets, fill_value=batch)[0]  # batch: dropped below
+                fresh = jax.vmap(self.env.reset)(keys[jnp.minimum(idx, batch - 1)])
+                s = jax.tree.map(lambda x, f: x.at[idx].set(f, mode="drop"), s, fresh)
+                return s, left.at[idx].set(False, mode="drop")
+
+            return jax.lax.while_loop(lambda c: jnp.any(c[1]), body, (s, s.done))[0]
+
+        if self.max_resets is None or self.max_resets >= batch:
+            state = jax.lax.cond(jnp.any(stepped.done), reset_all, lambda s: s, stepped)
+        else:
+            state = reset_some(stepped)
+        # this step's reward, done and metrics stay (the learner needs them); the rest restarts
+        state = state.replace(reward=stepped.reward, done=stepped.done, metrics=stepped.metrics)
+        return state, stepped
 
     def __getattr__(self, name):
         return getattr(self.env, name)
