@@ -22,6 +22,9 @@ from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
 from mjx_assist.run_log import ProgressBar
 
 
+STARTS = ("staggered", "lockstep")
+
+
 def parse(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robot", default="jaco", help=f"one of: {', '.join(ROBOTS)}")
@@ -32,8 +35,8 @@ def parse(argv=None):
     p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")
     p.add_argument("--pi-out-scale", type=float, help="factor on the policy output layer's initial weights; "
                    "default 0.01")
-    p.add_argument("--lockstep", action="store_true",
-                   help="start every env at step 0 (default: staggered first episodes, RunConfig.stagger_starts)")
+    p.add_argument("--starts", help="staggered: the first episodes' lengths spread over [1, 200]; lockstep: every "
+                   "env starts at step 0 (default: staggered for the fast preset, lockstep for the paper's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num-seeds", type=int, help="seeds trained together (vmapped); default 1")
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
@@ -72,7 +75,10 @@ def parse(argv=None):
                                  ("checkpoint_every", args.checkpoint_every), ("devices", args.devices))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
-        run["stagger_starts"] = not args.lockstep
+        if args.starts is not None:
+            if args.starts not in STARTS:
+                p.error(f"unknown starts {args.starts!r}; valid: {', '.join(STARTS)}")
+            run["stagger_starts"] = args.starts == "staggered"
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles)
         ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
         return TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run), False, args

@@ -103,7 +103,8 @@ class RunConfig:
     stagger_starts: bool = True
     """Spread the first episodes' lengths over [1, 200] (env i of each seed starts at step i mod 200), so that
     episodes end at every step instead of all together every 200 steps; the truncated first episodes are
-    left out of the episode metrics. False: every env starts at step 0 (lockstep)."""
+    left out of the episode metrics. False: every env starts at step 0 (lockstep; the paper preset's
+    default, whose epochs hold whole episodes)."""
     log_every: int = 1
     """Epochs per jitted call; metrics and progress are reported after each call."""
     checkpoint_every: int = 10
@@ -170,15 +171,17 @@ class TrainConfig:
     # -------------------------------------------------------------------------------------- constructors
     @classmethod
     def preset(cls, name: str = "fast", **overrides) -> TrainConfig:
-        """`fast`: thousands of envs, short per-env segments (GPU). `paper`: 4000 steps per epoch as in the
-        paper (20 envs × one 200-step episode each, the batch Spinning Up collects with one env).
+        """`fast`: thousands of envs, short per-env segments (GPU), staggered starts. `paper`: 4000 steps per
+        epoch as in the paper (20 envs × one whole 200-step episode each, in lockstep: the batch Spinning Up
+        collects with one env).
         `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...)."""
         _choice("preset", name, PRESETS)
         run_fields = {f.name for f in dataclasses.fields(RunConfig)}
         run_kw = {k: overrides.pop(k) for k in list(overrides) if k in run_fields}
         if name == "paper":
+            # one episode per env and epoch, as Spinning Up's single env collects 20 whole episodes
             run_kw = {"num_envs": 20, "steps_per_env": EPISODE_STEPS, "checkpoint_every": 50,
-                      "log_every": 10, **run_kw}
+                      "log_every": 10, "stagger_starts": False, **run_kw}
         unknown = set(overrides) - {f.name for f in dataclasses.fields(cls)}
         _check(not unknown, f"unknown config fields: {', '.join(sorted(unknown))}")
         return cls(run=RunConfig(**run_kw), **overrides)
