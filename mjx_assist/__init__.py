@@ -1,6 +1,7 @@
 """mjx_assist: Assistive Gym's feeding tasks in MuJoCo MJX, and multi-agent learners for them."""
 
 import ctypes.util
+import importlib.util
 import os
 
 # Offscreen rendering needs the GL backend chosen before mujoco is imported; EGL works headless (GPU or
@@ -8,9 +9,16 @@ import os
 if "MUJOCO_GL" not in os.environ and ctypes.util.find_library("EGL"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from mjx_assist.envs import ROBOTS, make_env
+from mjx_assist.envs import ENV_IDS, ROBOTS, make_env
 
-__all__ = ["ROBOTS", "TrainConfig", "make_env", "train"]
+# Gymnasium ids (mjx_assist/FeedingJaco-v1, ...) exist once the package is imported, where gymnasium is installed
+# (the `gym` extra); registering builds nothing.
+if importlib.util.find_spec("gymnasium") is not None:
+    from mjx_assist.integrations.gym_registration import register_envs as _register_gym_envs
+
+    _register_gym_envs()
+
+__all__ = ["ENV_IDS", "ROBOTS", "TrainConfig", "make_env", "train"]
 
 
 def __getattr__(name):
