@@ -8,6 +8,10 @@ import os
 if "MUJOCO_GL" not in os.environ and ctypes.util.find_library("EGL"):
     os.environ["MUJOCO_GL"] = "egl"
 
+from mjx_assist import quiet_import
+
+quiet_import.import_mjx()  # before anything else imports it: without mujoco-mjx's "Failed to import warp" lines
+
 from mjx_assist.envs import ROBOTS, make_env
 
 __all__ = ["ROBOTS", "TrainConfig", "make_env", "train"]
