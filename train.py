@@ -34,9 +34,11 @@ def parse(argv=None):
     p.add_argument("--num-envs", type=int, help="parallel envs per seed; default from the preset")
     p.add_argument("--steps-per-env", type=int, help="steps per env per epoch; default from the preset")
     p.add_argument("--checkpoint-every", type=int, help="epochs between checkpoints; default from the preset")
+    p.add_argument("--keep-checkpoints", type=int,
+                   help="newest checkpoints kept, the final one among them (also with --resume); default 3")
     p.add_argument("--devices", type=int, help="devices to shard the envs over (0: all visible); default 1")
     p.add_argument("--run-dir", help="default runs/<robot>-<method>-s<seed>")
-    p.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its last checkpoint")
+    p.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest readable checkpoint")
     multi = p.add_argument_group("several hosts (jax.distributed.initialize)")
     multi.add_argument("--distributed", action="store_true", help="join a multi-host run; JAX detects the cluster")
     multi.add_argument("--coordinator", metavar="HOST:PORT", help="process 0's address (implies --distributed)")
@@ -55,6 +57,8 @@ def parse(argv=None):
                 cfg = cfg.with_run(total_steps=args.total_steps)
             if args.devices is not None:
                 cfg = cfg.with_run(devices=args.devices)
+            if args.keep_checkpoints is not None:
+                cfg = cfg.with_run(keep_checkpoints=args.keep_checkpoints)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                    ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES)):
@@ -62,7 +66,8 @@ def parse(argv=None):
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
                                  ("num_envs", args.num_envs), ("steps_per_env", args.steps_per_env),
-                                 ("checkpoint_every", args.checkpoint_every), ("devices", args.devices))
+                                 ("checkpoint_every", args.checkpoint_every), ("devices", args.devices),
+                                 ("keep_checkpoints", args.keep_checkpoints))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles)

@@ -1,9 +1,13 @@
 """Checkpoints with orbax: the whole training carry (both agents' parameters and optimiser states, env
 states, latents, keys), the policies alone (for evaluation) and the config, under RUN_DIR/checkpoints/<epoch>.
 
-Orbax writes each checkpoint into a temporary directory and renames it when complete, so an interrupted
-save leaves the previous checkpoint intact. The config is also kept as RUN_DIR/config.json, written through
-a temporary file and a rename.
+Orbax writes each checkpoint into a temporary directory (<epoch>.orbax-checkpoint-tmp) and renames it when
+complete, so a save that is interrupted, even by SIGKILL, leaves the previous checkpoints intact; the step
+counts of `latest_step` ignore the temporary directory, and saving that epoch again replaces it. A writer keeps
+the newest `keep` checkpoints: orbax deletes older ones only once a newer one is complete. A checkpoint that
+cannot be read gives a one-line CheckpointError naming it; `restore_readable` (resume) falls back to the
+newest one that reads and moves the unreadable ones to RUN_DIR/unreadable_checkpoints/, never deleting them.
+The config is also kept as RUN_DIR/config.json, written through a temporary file and a rename.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import jax
 import numpy as np
 import orbax.checkpoint as ocp
 
+from mjx_assist import sharding
 from mjx_assist.config import TrainConfig
 
 
@@ -24,14 +29,15 @@ class CheckpointError(ValueError):
 
 
 class Checkpoints:
-    def __init__(self, run_dir, max_to_keep: int = 2):
+    def __init__(self, run_dir, keep: int | None = None):
+        """keep: the newest checkpoints that saves leave (None: all; readers need not say)."""
         self.dir = pathlib.Path(run_dir).absolute() / "checkpoints"
-        self.max_to_keep = max_to_keep
+        self.keep = keep
         self._manager = None
 
     def _mgr(self):
         if self._manager is None:
-            options = ocp.CheckpointManagerOptions(max_to_keep=self.max_to_keep, create=True,
+            options = ocp.CheckpointManagerOptions(max_to_keep=self.keep, create=True,
                                                    enable_async_checkpointing=False)
             self._manager = ocp.CheckpointManager(self.dir, options=options)
         return self._manager
@@ -47,18 +53,24 @@ class Checkpoints:
             return None
         return self._mgr().latest_step()
 
+    def steps(self) -> list[int]:
+        """Epochs of the complete checkpoints, oldest first."""
+        return sorted(self._mgr().all_steps()) if self.dir.is_dir() else []
+
     def path(self, step) -> pathlib.Path:
         return self.dir / str(step)
 
     def save(self, epoch: int, carry, cfg: TrainConfig):
         policies = {agent: state.params for agent, state in carry.agents.items()}
         meta = {"epoch": int(epoch), "env_steps": int(epoch) * cfg.steps_per_epoch, "config": json.loads(cfg.to_json())}
-        self._mgr().save(epoch, args=ocp.args.Composite(
+        saved = self._mgr().save(epoch, args=ocp.args.Composite(
             carry=ocp.args.StandardSave(_nonempty(carry)),
             policies=ocp.args.StandardSave(_nonempty(policies)),
             meta=ocp.args.JsonSave(meta),
         ))
         self._mgr().wait_until_finished()
+        if not saved:  # orbax skips a step at or before its latest instead of failing
+            raise CheckpointError(f"checkpoint {self.path(epoch)} not written: {self.path(self.latest_step())} is newer")
 
     def restore(self, like_carry, step=None):
         """The carry saved at `step` (default: the latest), shaped like `like_carry`."""
@@ -72,18 +84,72 @@ class Checkpoints:
                          meta=ocp.args.JsonRestore())
         return _fill(like_policies, out["policies"]), out["meta"]
 
+    def restore_readable(self, like_carry, log=None):
+        """(carry, epoch) of the newest checkpoint whose every item (carry, policies, meta) reads, for resuming.
+
+        Each newer, unreadable checkpoint is moved to RUN_DIR/unreadable_checkpoints/ (so that the resumed run
+        can write its epoch again; nothing is deleted) and reported by one line through log(str), a callable
+        (None: silent, as on the processes of a multi-host run other than 0). If none reads, a one-line
+        CheckpointError lists them and nothing is moved."""
+        like_policies = {agent: state.params for agent, state in like_carry.agents.items()}
+        failed = []
+        for step in reversed(self.steps()):
+            try:
+                out = self._read(step, carry=ocp.args.StandardRestore(_abstract(_nonempty(like_carry))),
+                                 policies=ocp.args.StandardRestore(_abstract(_nonempty(like_policies))),
+                                 meta=ocp.args.JsonRestore())
+            except CheckpointError as e:
+                failed.append((step, e))
+                continue
+            for bad, error in failed:
+                moved = self._set_aside(bad)
+                if log is not None:
+                    log(f"warning: {error}; moved it to {moved}; resuming from {self.path(step)}")
+            return _fill(like_carry, out["carry"]), step
+        if not failed:
+            raise CheckpointError(f"no checkpoint in {self.dir.parent}")
+        raise CheckpointError(f"no readable checkpoint in {self.dir.parent}: "
+                              + "; ".join(str(e).removeprefix("cannot read checkpoint ") for _, e in failed))
+
+    def _set_aside(self, step) -> pathlib.Path | None:
+        """Move checkpoint `step` out of orbax's sight, to RUN_DIR/unreadable_checkpoints/<step>[-i]; process
+        0 moves it (every process of a multi-host run sees the same files) and returns where."""
+        target = None
+        if sharding.is_primary():
+            aside = self.dir.parent / "unreadable_checkpoints"
+            target, i = aside / str(step), 1
+            while target.exists():
+                target, i = aside / f"{step}-{i}", i + 1
+            aside.mkdir(exist_ok=True)
+            os.replace(self.path(step), target)
+        sharding.barrier(f"checkpoint {step} set aside")
+        self._mgr().reload()
+        return target
+
     def _step(self, step):
         latest = self.latest_step()
         if latest is None:
             raise CheckpointError(f"no checkpoint in {self.dir.parent}")
-        return latest if step is None else step
+        if step is None:
+            return latest
+        if step not in self.steps():
+            raise CheckpointError(f"no checkpoint {step} in {self.dir.parent} (it has {', '.join(map(str, self.steps()))})")
+        return step
 
     def _read(self, step, **items):
         try:
             return self._mgr().restore(step, args=ocp.args.Composite(**items))
         except Exception as e:  # noqa: BLE001  orbax raises many types for truncated or foreign files
-            first = str(e).strip().splitlines()[0][:200] if str(e).strip() else type(e).__name__
-            raise CheckpointError(f"cannot read checkpoint {self.path(step)}: {first}") from None
+            raise CheckpointError(f"cannot read checkpoint {self.path(step)}: {_reason(e)}") from None
+
+
+def _reason(error: BaseException) -> str:
+    """The first line of the innermost error: tensorstore's says which file and byte range failed, orbax's
+    wrapper only which array."""
+    while error.__cause__ is not None or (error.__context__ is not None and not error.__suppress_context__):
+        error = error.__cause__ or error.__context__
+    text = str(error).strip()
+    return text.splitlines()[0][:200] if text else type(error).__name__
 
 
 def _abstract(tree):

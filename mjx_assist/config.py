@@ -94,6 +94,9 @@ class RunConfig:
     """Epochs per jitted call; metrics and progress are reported after each call."""
     checkpoint_every: int = 10
     """Epochs between checkpoints (a final one is always written); a multiple of log_every."""
+    keep_checkpoints: int = 3
+    """Newest checkpoints kept (older ones are deleted once a newer one is complete); the final checkpoint is
+    the newest, so it is always kept."""
     devices: int = 1
     """Devices to shard the environments over (data parallel); 0 = all visible, which in a multi-host run
     (train.py --distributed) means every host's. num_envs must be a multiple of it."""
@@ -129,7 +132,8 @@ class TrainConfig:
                             ("latent.candidates", z.candidates), ("latent.value_states", z.value_states),
                             ("run.num_seeds", r.num_seeds), ("run.total_steps", r.total_steps),
                             ("run.num_envs", r.num_envs), ("run.steps_per_env", r.steps_per_env),
-                            ("run.log_every", r.log_every), ("run.checkpoint_every", r.checkpoint_every)]:
+                            ("run.log_every", r.log_every), ("run.checkpoint_every", r.checkpoint_every),
+                            ("run.keep_checkpoints", r.keep_checkpoints)]:
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
         for name, hidden in [("ppo.hidden", p.hidden), ("latent.hidden", z.hidden),
                              ("latent.posterior_hidden", z.posterior_hidden)]:

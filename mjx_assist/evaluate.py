@@ -41,6 +41,12 @@ class LoadedRun:
         store = ckpt_lib.Checkpoints(self.dir)
         try:
             self.params, self.meta = store.restore_policies(like)
+        except ckpt_lib.CheckpointError as e:
+            # no silent fallback: results must belong to the checkpoint they are reported for
+            if str(e).startswith("cannot read") and len(store.steps()) > 1:
+                e = ckpt_lib.CheckpointError(f"{e} (train.py --resume {run_dir} sets it aside and trains again "
+                                             "from the newest readable checkpoint)")
+            raise e from None
         finally:
             store.close()
 

@@ -135,3 +135,8 @@ class ProgressBar:
         if self.tty and frac >= 1.0:
             self.stream.write("\n")
         self.stream.flush()
+
+
+def note(line: str):
+    """A message for the person running the job, on stderr beside the progress bar."""
+    print(line, file=sys.stderr, flush=True)

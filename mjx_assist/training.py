@@ -191,19 +191,21 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
 
     cfg.run.run_dir receives config.json, metrics.csv, learning_curve.png and checkpoints/. A run dir that
     already holds a run is never overwritten: pass resume=True (then cfg must equal the stored config,
-    except for run.total_steps, which may grow, and run.devices: a checkpoint restores onto any number of
-    devices) or choose another. progress_fn(env_steps, metrics) is called on the host (process 0 of a
+    except for run.total_steps, which may grow, run.keep_checkpoints and run.devices: a checkpoint restores
+    onto any number of devices) or choose another. A resumed run continues from the newest checkpoint that
+    reads, naming on stderr each newer one it sets aside (`Checkpoints.restore_readable`). progress_fn(env_steps, metrics) is called on the host (process 0 of a
     multi-host run) after every jitted call. `env` replaces the feeding env by any env with its interface
     (reset, step, obs_size, action_size); used by the tests' probe task.
     """
     from mjx_assist import run_log
 
     run_dir = pathlib.Path(cfg.run.run_dir)
-    store = ckpt_lib.Checkpoints(run_dir)
+    store = ckpt_lib.Checkpoints(run_dir, keep=cfg.run.keep_checkpoints)
     try:
         if resume:
             stored = ckpt_lib.read_config(run_dir)
-            if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices) != cfg:
+            if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices,
+                               keep_checkpoints=cfg.run.keep_checkpoints) != cfg:
                 raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
             if store.latest_step() is None:
                 raise ValueError(f"no checkpoint in {run_dir} to resume from")
@@ -214,8 +216,9 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
 
         trainer = Trainer(cfg, env)
         carry = trainer.init(cfg.run.seed)
-        if resume:
-            carry = jax.device_put(store.restore(carry), trainer.shardings)
+        if resume:  # from the newest checkpoint that reads; newer, unreadable ones are set aside and named
+            carry = store.restore_readable(carry, log=run_log.note if primary else None)[0]
+            carry = jax.device_put(carry, trainer.shardings)
         elif primary:
             ckpt_lib.write_config(run_dir, cfg)
         epoch = int(carry.epoch)

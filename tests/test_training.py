@@ -101,11 +101,11 @@ def test_resume_refuses_missing_corrupt_or_different(tmp_path):
     train(cfg, env=ProbeEnv())
     with pytest.raises(ValueError, match="config differs"):
         train(cfg.with_run(num_envs=4), env=ProbeEnv(), resume=True)
-    # damage every array file of the last checkpoint
-    for f in (tmp_path / "run" / "checkpoints" / "4" / "carry").rglob("*"):
+    # damage every array file of both checkpoints (one readable one is resumed from: test_checkpoint_hygiene.py)
+    for f in (tmp_path / "run" / "checkpoints").glob("*/carry/**/*"):
         if f.is_file() and "ocdbt.process" in str(f):
             f.write_bytes(b"garbage")
-    with pytest.raises(CheckpointError, match="cannot read checkpoint .*checkpoints/4"):
+    with pytest.raises(CheckpointError, match="no readable checkpoint in .*checkpoints/4: .*checkpoints/2: "):
         train(cfg.with_run(total_steps=8 * 10 * 6), env=ProbeEnv(), resume=True)
 
 

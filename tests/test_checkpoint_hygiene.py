@@ -1,0 +1,141 @@
+"""Runs that can be left alone, on the probe task: checkpoint retention, truncated checkpoints (a one-line
+error naming them; resume falls back to the newest readable one)."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import os
+import shutil
+
+import jax
+import numpy as np
+import pytest
+from probe_env import ProbeEnv
+
+from mjx_assist.checkpoint import CheckpointError, Checkpoints, read_config, write_config
+from mjx_assist.config import RunConfig, TrainConfig
+from mjx_assist.training import Trainer, train
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([ROOT, HERE]))
+EPOCH_STEPS = 8 * 10
+
+
+def probe_cfg(run_dir, **run):
+    """6 epochs of 80 steps, a checkpoint every 2: the shapes of test_training.py's probe runs, so that the
+    compilation cache serves both files."""
+    run = {"total_steps": EPOCH_STEPS * 6, "keep_checkpoints": 2, **run}
+    return TrainConfig.preset("fast", method="ppo-lppo-adv", num_envs=8, steps_per_env=10, log_every=2,
+                              checkpoint_every=2, run_dir=str(run_dir), **run)
+
+
+def listing(run_dir):
+    return sorted(os.listdir(run_dir / "checkpoints"))
+
+
+def copy_run(src, dst):
+    """A copy of a run directory under another name (config.json names its directory)."""
+    shutil.copytree(src, dst)
+    write_config(dst, read_config(src).with_run(run_dir=str(dst)))
+    return read_config(dst)
+
+
+def truncate(run_dir, epoch, item="carry"):
+    """Cut the largest array file of one item of a checkpoint to half its size; returns its path."""
+    files = [f for f in (run_dir / "checkpoints" / str(epoch) / item).rglob("*") if f.is_file() and f.parent.name == "d"]
+    f = max(files, key=lambda f: f.stat().st_size)
+    os.truncate(f, f.stat().st_size // 2)
+    return f
+
+
+def assert_same_run(a, b):
+    """Equal final training state and per-epoch metrics (steps/s aside)."""
+    trainer = Trainer(read_config(a), ProbeEnv())
+    like = jax.eval_shape(trainer._init, 0)
+    for x, y in zip(jax.tree.leaves(Checkpoints(a).restore(like)), jax.tree.leaves(Checkpoints(b).restore(like))):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    strip = lambda p: [r[:3] + r[4:] for r in csv.reader((p / "metrics.csv").read_text().splitlines())]
+    assert strip(a) == strip(b)
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory):
+    return tmp_path_factory.mktemp("hygiene")
+
+
+@pytest.fixture(scope="module")
+def full(base):
+    """An uninterrupted 6-epoch run keeping 2 checkpoints, and the checkpoints there were after each save."""
+    run_dir = base / "full"
+    seen = []
+    train(probe_cfg(run_dir), env=ProbeEnv(), progress_fn=lambda *_: seen.append(listing(run_dir)))
+    return run_dir, seen
+
+
+# ------------------------------------------------------------------------------------------------- retention
+def test_retention_keeps_the_newest_and_never_less_than_one_complete(full):
+    _, seen = full
+    # an older one is deleted only once a newer checkpoint is complete (no temporary dirs left either)
+    assert seen == [["2"], ["2", "4"], ["4", "6"]]
+
+
+def test_keep_checkpoints_config_and_flag(tmp_path):
+    assert RunConfig().keep_checkpoints == 3
+    with pytest.raises(ValueError, match=r"^run.keep_checkpoints must be an integer of at least 1, got 0$"):
+        probe_cfg(tmp_path, keep_checkpoints=0)
+    # a config.json written before the field existed reads with the default
+    old = json.loads(probe_cfg(tmp_path).to_json())
+    del old["run"]["keep_checkpoints"]
+    assert TrainConfig.from_json(json.dumps(old)).run.keep_checkpoints == 3
+
+    spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
+    cli = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cli)
+    cfg, resume, _ = cli.parse(["--keep-checkpoints", "5", "--run-dir", str(tmp_path / "run")])
+    assert cfg.run.keep_checkpoints == 5 and not resume
+    write_config(tmp_path / "run", cfg)
+    cfg, resume, _ = cli.parse(["--resume", str(tmp_path / "run"), "--keep-checkpoints", "1"])
+    assert cfg.run.keep_checkpoints == 1 and resume
+
+
+# ------------------------------------------------------------------------------------ truncated checkpoints
+def test_truncated_checkpoint_is_named_and_resume_falls_back(full, tmp_path, capsys):
+    run_dir, _ = full
+    cfg = copy_run(run_dir, tmp_path / "cut").with_run(keep_checkpoints=1)  # fewer kept from now on
+    damaged = truncate(tmp_path / "cut", 6)
+    truncate(tmp_path / "cut", 6, "policies")
+    store = Checkpoints(tmp_path / "cut")
+    like = jax.eval_shape(Trainer(cfg, ProbeEnv())._init, 0)
+    named = rf"^cannot read checkpoint {tmp_path}/cut/checkpoints/6: [^\n]+$"
+    with pytest.raises(CheckpointError, match=named):
+        store.restore(like)
+    with pytest.raises(CheckpointError, match=named):  # what eval.py reads
+        store.restore_policies({a: s.params for a, s in like.agents.items()})
+    store.close()
+
+    capsys.readouterr()
+    out = train(cfg, env=ProbeEnv(), resume=True)
+    err = capsys.readouterr().err
+    aside = tmp_path / "cut" / "unreadable_checkpoints" / "6"
+    warning = (f"warning: cannot read checkpoint {tmp_path}/cut/checkpoints/6: ")
+    line = next(x for x in err.splitlines() if x.startswith(warning))
+    assert line.endswith(f"; moved it to {aside}; resuming from {tmp_path}/cut/checkpoints/4")
+    # set aside, not deleted; epochs 5 and 6 trained again from checkpoint 4, as the uninterrupted run did,
+    # and checkpoint 4 deleted once the new 6 was complete (one kept)
+    assert (aside / damaged.relative_to(tmp_path / "cut" / "checkpoints" / "6")).is_file()
+    assert out["epochs"] == 6 and listing(tmp_path / "cut") == ["6"]
+    assert_same_run(run_dir, tmp_path / "cut")
+
+
+def test_resume_with_no_readable_checkpoint_is_a_one_line_error(full, tmp_path):
+    run_dir, _ = full
+    cfg = copy_run(run_dir, tmp_path / "bad")
+    for epoch in (4, 6):
+        truncate(tmp_path / "bad", epoch)
+    with pytest.raises(CheckpointError, match=rf"^no readable checkpoint in {tmp_path}/bad: {tmp_path}/bad/checkpoints/6:"
+                                              rf" [^\n]+; {tmp_path}/bad/checkpoints/4: [^\n]+$"):
+        train(cfg, env=ProbeEnv(), resume=True)
+    assert listing(tmp_path / "bad") == ["4", "6"]  # nothing moved
