@@ -1,5 +1,5 @@
 """Runs that can be left alone, on the probe task: checkpoint retention, truncated checkpoints (a one-line
-error naming them; resume falls back to the newest readable one)."""
+error naming them; resume falls back to the newest readable one), and a run killed with SIGKILL mid-save."""
 
 from __future__ import annotations
 
@@ -8,6 +8,10 @@ import importlib.util
 import json
 import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
 
 import jax
 import numpy as np
@@ -67,7 +71,22 @@ def base(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def full(base):
+def child(base):
+    """A child process training the run to kill (killed_save.py), started first so that it compiles while
+    this process trains the uninterrupted run."""
+    cfg = probe_cfg(base / "killed")
+    (base / "killed.json").write_text(cfg.to_json())
+    with open(base / "child.log", "w") as log:
+        proc = subprocess.Popen([sys.executable, os.path.join(HERE, "killed_save.py"), str(base / "killed.json"), "4",
+                                 str(base / "saving")], env=ENV, stdout=log, stderr=subprocess.STDOUT)
+    yield proc, cfg, base / "saving"
+    if proc.poll() is None:
+        proc.kill()
+        proc.wait()
+
+
+@pytest.fixture(scope="module")
+def full(base, child):
     """An uninterrupted 6-epoch run keeping 2 checkpoints, and the checkpoints there were after each save."""
     run_dir = base / "full"
     seen = []
@@ -139,3 +158,24 @@ def test_resume_with_no_readable_checkpoint_is_a_one_line_error(full, tmp_path):
                                               rf" [^\n]+; {tmp_path}/bad/checkpoints/4: [^\n]+$"):
         train(cfg, env=ProbeEnv(), resume=True)
     assert listing(tmp_path / "bad") == ["4", "6"]  # nothing moved
+
+
+# ------------------------------------------------------------------------------------ killed mid-save
+def test_run_killed_mid_save_resumes_to_the_same_result(full, child):
+    run_dir, _ = full
+    proc, cfg, marker = child
+    killed = run_dir.parent / "killed"
+    deadline = time.monotonic() + 600
+    while not marker.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    if not marker.exists():
+        pytest.fail(f"the child never reached the save of epoch 4:\n{(killed.parent / 'child.log').read_text()[-3000:]}")
+    os.kill(proc.pid, signal.SIGKILL)
+    assert proc.wait(timeout=60) == -signal.SIGKILL
+
+    # checkpoint 2 complete, checkpoint 4 only as orbax's temporary directory
+    assert listing(killed) == ["2", "4.orbax-checkpoint-tmp"]
+    assert Checkpoints(killed).steps() == [2]
+    out = train(cfg, env=ProbeEnv(), resume=True)
+    assert out["epochs"] == 6 and listing(killed) == ["4", "6"]  # the temporary dir replaced by the new save
+    assert_same_run(run_dir, killed)
