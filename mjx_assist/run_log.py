@@ -140,3 +140,28 @@ class ProgressBar:
 def note(line: str):
     """A message for the person running the job, on stderr beside the progress bar."""
     print(line, file=sys.stderr, flush=True)
+
+
+def cpu_estimate(sps: float, num_seeds: int, steps_left: int, steps_per_epoch: int) -> str:
+    """What the rest of a run costs on this CPU, from the measured env steps/s (all seeds together), and, when
+    that is over an hour, the --total-steps (per seed, whole epochs) that takes at most about an hour."""
+    per_seed = sps / num_seeds
+    text = (f"no GPU: {sps:,.0f} env steps/s measured ({num_seeds} seed{'s' if num_seeds > 1 else ''}); the remaining "
+            f"{steps_left:,} steps per seed take {duration(steps_left / per_seed)} here")
+    if steps_left / per_seed > 3600:
+        budget = max(int(per_seed * 3600 // steps_per_epoch), 1) * steps_per_epoch
+        text += (f"\nfor a shorter run pass a smaller --total-steps (env steps per seed, whole epochs of "
+                 f"{steps_per_epoch:,}): --total-steps {budget} takes {duration(budget / per_seed)} here")
+    return text
+
+
+def duration(seconds: float) -> str:
+    """'about 40 seconds', 'about 12 minutes', 'about 3.2 hours', 'about 4.5 days'."""
+    if seconds < 90:
+        n = max(round(seconds), 1)
+        return f"about {n} second{'s' if n > 1 else ''}"
+    if seconds < 90 * 60:
+        return f"about {seconds / 60:.0f} minutes"
+    if seconds < 36 * 3600:
+        return f"about {seconds / 3600:.1f} hours"
+    return f"about {seconds / 86400:.1f} days"

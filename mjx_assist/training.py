@@ -225,6 +225,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
         log = run_log.RunLog(run_dir, keep_epochs=epoch) if primary else None
         steps_per_epoch = cfg.steps_per_epoch
         compile_s = None
+        estimate = primary and jax.default_backend() == "cpu"
         last = None
         while epoch < cfg.num_epochs:
             n = min(cfg.run.log_every, cfg.num_epochs - epoch)
@@ -238,6 +239,10 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             seconds = time.perf_counter() - t0
             rows = {k: np.asarray(v)[:n] for k, v in metrics.items()}
             sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
+            if estimate and epoch + n < cfg.num_epochs:  # after the first timed call: the rest's cost on this CPU
+                run_log.note(run_log.cpu_estimate(sps, cfg.run.num_seeds,
+                                                  (cfg.num_epochs - epoch - n) * steps_per_epoch, steps_per_epoch))
+            estimate = False
             if log is not None:
                 log.append(epoch, steps_per_epoch, rows, sps)
             epoch += n

@@ -1,5 +1,6 @@
 """Runs that can be left alone, on the probe task: checkpoint retention, truncated checkpoints (a one-line
-error naming them; resume falls back to the newest readable one), and a run killed with SIGKILL mid-save."""
+error naming them; resume falls back to the newest readable one), a run killed with SIGKILL mid-save, and
+the CPU time estimate."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import csv
 import importlib.util
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -18,6 +20,7 @@ import numpy as np
 import pytest
 from probe_env import ProbeEnv
 
+from mjx_assist import run_log
 from mjx_assist.checkpoint import CheckpointError, Checkpoints, read_config, write_config
 from mjx_assist.config import RunConfig, TrainConfig
 from mjx_assist.training import Trainer, train
@@ -179,3 +182,44 @@ def test_run_killed_mid_save_resumes_to_the_same_result(full, child):
     out = train(cfg, env=ProbeEnv(), resume=True)
     assert out["epochs"] == 6 and listing(killed) == ["4", "6"]  # the temporary dir replaced by the new save
     assert_same_run(run_dir, killed)
+
+
+# ------------------------------------------------------------------------------------------- CPU estimate
+def test_cpu_estimate_after_the_first_timed_call(tmp_path, capsys):
+    class Interrupt(Exception):
+        pass
+
+    def stop(steps, metrics):
+        raise Interrupt
+
+    total = 10**8  # per seed: the probe's 6 M-step run would take hours here
+    with pytest.raises(Interrupt):
+        train(probe_cfg(tmp_path / "run", total_steps=total), env=ProbeEnv(), progress_fn=stop)
+    err = capsys.readouterr().err
+    m = re.search(r"no GPU: ([\d,]+) env steps/s measured \(1 seed\); the remaining ([\d,]+) steps per seed take "
+                  r"about ([\d.]+) (seconds|minutes|hours|days) here\n", err)
+    assert m, err
+    sps, left = (int(x.replace(",", "")) for x in m.groups()[:2])
+    assert left == -(-total // EPOCH_STEPS) * EPOCH_STEPS - 2 * EPOCH_STEPS  # after the first call's 2 epochs
+    unit = {"seconds": 1, "minutes": 60, "hours": 3600, "days": 86400}
+    assert float(m[3]) * unit[m[4]] == pytest.approx(left / sps, rel=0.05)
+    m = re.search(r"\nfor a shorter run pass a smaller --total-steps \(env steps per seed, whole epochs of 80\): "
+                  r"--total-steps (\d+) takes about ([\d.]+) (seconds|minutes|hours) here\n", err)
+    assert m, err
+    budget = int(m[1])
+    # whole epochs, at most an hour (sps was rounded to a whole number when printed)
+    assert budget % EPOCH_STEPS == 0 and 3600 * (sps - 0.5) - EPOCH_STEPS < budget <= 3600 * (sps + 0.5)
+    assert float(m[2]) * unit[m[3]] == pytest.approx(budget / sps, rel=0.05)
+
+
+def test_cpu_estimate_text():
+    # 100 steps/s per seed: 60,000 s for the rest; 7 epochs (3,584 s) fit in an hour
+    text = run_log.cpu_estimate(300.0, 3, 6_000_000, 51_200)
+    assert text.splitlines() == [
+        "no GPU: 300 env steps/s measured (3 seeds); the remaining 6,000,000 steps per seed take about 16.7 hours here",
+        ("for a shorter run pass a smaller --total-steps (env steps per seed, whole epochs of 51,200): "
+         "--total-steps 358400 takes about 60 minutes here")]
+    assert run_log.cpu_estimate(300.0, 1, 9_000, 100) == (
+        "no GPU: 300 env steps/s measured (1 seed); the remaining 9,000 steps per seed take about 30 seconds here")
+    assert [run_log.duration(s) for s in (1, 200, 7200, 3 * 86400)] == [
+        "about 1 second", "about 3 minutes", "about 2.0 hours", "about 3.0 days"]
