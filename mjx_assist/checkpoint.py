@@ -2,8 +2,8 @@
 states, latents, keys), the policies alone (for evaluation) and the config, under RUN_DIR/checkpoints/<epoch>.
 
 Orbax writes each checkpoint into a temporary directory (<epoch>.orbax-checkpoint-tmp) and renames it when
-complete, so a save that is interrupted, even by SIGKILL, leaves the previous checkpoints intact; the step
-counts of `latest_step` ignore the temporary directory, and saving that epoch again replaces it. A writer keeps
+complete, so a save that is interrupted, even by SIGKILL, leaves the previous checkpoints intact; `latest_step`
+and `steps` ignore the temporary directory, and saving that epoch again replaces it. A writer keeps
 the newest `keep` checkpoints: orbax deletes older ones only once a newer one is complete. A checkpoint that
 cannot be read gives a one-line CheckpointError naming it; `restore_readable` (resume) falls back to the
 newest one that reads and moves the unreadable ones to RUN_DIR/unreadable_checkpoints/, never deleting them.
@@ -146,8 +146,11 @@ class Checkpoints:
 def _reason(error: BaseException) -> str:
     """The first line of the innermost error: tensorstore's says which file and byte range failed, orbax's
     wrapper only which array."""
-    while error.__cause__ is not None or (error.__context__ is not None and not error.__suppress_context__):
-        error = error.__cause__ or error.__context__
+    for _ in range(10):  # a chain, not a cycle
+        inner = error.__cause__ or (None if error.__suppress_context__ else error.__context__)
+        if inner is None:
+            break
+        error = inner
     text = str(error).strip()
     return text.splitlines()[0][:200] if text else type(error).__name__
 

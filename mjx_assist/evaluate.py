@@ -2,8 +2,9 @@
 
 `python eval.py --checkpoint RUN_DIR [--receiver RUN_DIR2] [--episodes 10] [--z 0.9 -0.9] [--video out.mp4]`
 reloads the policies of a run's latest checkpoint (the caregiver from RUN_DIR, the care-receiver from
-RUN_DIR2 if given: the paper's cross-play), runs the episodes with the policies' mean actions, prints
-mean ± std of the return, task success and each reward term's episode sum, and writes them as JSON.
+RUN_DIR2 if given: the paper's cross-play; one that cannot be read is a one-line error naming it), runs the
+episodes with the policies' mean actions, prints mean ± std of the return, task success and each reward
+term's episode sum, and writes them as JSON.
 """
 
 from __future__ import annotations

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -145,3 +146,19 @@ def test_existing_run_is_not_overwritten_and_corrupt_checkpoint_is_reported(runs
     p = start("eval.py", "--checkpoint", str(broken))
     _, err = p.communicate(timeout=300)
     assert p.returncode == 2 and "checkpoint" in err and "Traceback" not in err, err[-2000:]
+
+
+def test_eval_names_a_truncated_checkpoint(runs, tmp_path):
+    """eval.py stops with one line naming the checkpoint it cannot read, rather than evaluating an older one."""
+    _, dirs, _ = runs
+    cut = tmp_path / "cut"
+    shutil.copytree(dirs["ppo-lppo-adv"], cut)  # checkpoints 2 and 4 (resumed)
+    files = [f for f in (cut / "checkpoints" / "4" / "policies").rglob("*") if f.is_file() and f.parent.name == "d"]
+    biggest = max(files, key=lambda f: f.stat().st_size)
+    os.truncate(biggest, biggest.stat().st_size // 2)
+    p = start("eval.py", "--checkpoint", str(cut), "--episodes", "2")
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 2 and "Traceback" not in err, err[-2000:]
+    line = next(x for x in err.splitlines() if x.startswith("eval.py: error: "))
+    assert line.startswith(f"eval.py: error: cannot read checkpoint {cut}/checkpoints/4: ")
+    assert line.endswith(f"(train.py --resume {cut} sets it aside and trains again from the newest readable checkpoint)")
