@@ -9,6 +9,10 @@ import os
 if "MUJOCO_GL" not in os.environ and ctypes.util.find_library("EGL"):
     os.environ["MUJOCO_GL"] = "egl"
 
+from mjx_assist import quiet_import
+
+quiet_import.import_mjx()  # before anything else imports it: without mujoco-mjx's "Failed to import warp" lines
+
 from mjx_assist.envs import ENV_IDS, ROBOTS, make_env
 
 # Gymnasium ids (mjx_assist/FeedingJaco-v1, ...) exist once the package is imported, where gymnasium is installed

@@ -2,8 +2,9 @@
 
 `python eval.py --checkpoint RUN_DIR [--receiver RUN_DIR2] [--episodes 10] [--z 0.9 -0.9] [--video out.mp4]`
 reloads the policies of a run's latest checkpoint (the caregiver from RUN_DIR, the care-receiver from
-RUN_DIR2 if given: the paper's cross-play), runs the episodes with the policies' mean actions, prints
-mean ± std of the return, task success and each reward term's episode sum, and writes them as JSON.
+RUN_DIR2 if given: the paper's cross-play; one that cannot be read is a one-line error naming it), runs the
+episodes with the policies' mean actions, prints mean ± std of the return, task success and each reward
+term's episode sum, and writes them as JSON.
 """
 
 from __future__ import annotations
@@ -41,6 +42,12 @@ class LoadedRun:
         store = ckpt_lib.Checkpoints(self.dir)
         try:
             self.params, self.meta = store.restore_policies(like)
+        except ckpt_lib.CheckpointError as e:
+            # no silent fallback: results must belong to the checkpoint they are reported for
+            if str(e).startswith("cannot read") and len(store.steps()) > 1:
+                e = ckpt_lib.CheckpointError(f"{e} (train.py --resume {run_dir} sets it aside and trains again "
+                                             "from the newest readable checkpoint)")
+            raise e from None
         finally:
             store.close()
 
