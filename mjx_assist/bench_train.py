@@ -26,8 +26,13 @@ from mjx_assist.envs import ROBOTS
 from mjx_assist.training import Trainer
 
 
-def prepare(robot, method, preset, num_envs, steps_per_env, epochs):
+STARTS = ("staggered", "lockstep")
+
+
+def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None):
     run = {"num_envs": num_envs, "log_every": epochs, "checkpoint_every": epochs}
+    if starts:
+        run["stagger_starts"] = starts == "staggered"
     if steps_per_env:
         run["steps_per_env"] = steps_per_env
     cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot), **run)
@@ -59,6 +64,7 @@ def main(argv=None):
     p.add_argument("--steps-per-env", type=int, help="default: the preset's")
     p.add_argument("--epochs", type=int, default=2, help="epochs per timed call")
     p.add_argument("--repeats", type=int, default=2)
+    p.add_argument("--starts", nargs="+", choices=STARTS, help="episode starts to measure; default: the preset's")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for flag, values, valid in (("robot", [args.robot], ROBOTS), ("method", args.method, METHODS),
@@ -68,18 +74,21 @@ def main(argv=None):
                 p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
     if min(args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
         p.error("--num-envs, --epochs and --repeats must be at least 1")
-    jobs = [(m, n) for m in args.method for n in args.num_envs]
+    jobs = [(m, n, st) for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
-    print(f"| method | envs | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
-    print("|---|---|---|---|---|---|")
-    for method, n in jobs:
-        cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs)
+    print(f"| method | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
+    print("|---|---|---|---|---|---|---|")
+    for method, n, starts in jobs:
+        cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
+                                                  starts)
+        starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
-        print(f"| {method} | {n} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |", flush=True)
+        print(f"| {method} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
+              flush=True)
         if args.out:
             with open(args.out, "a") as f:
                 f.write(json.dumps({"robot": args.robot, "method": method, "preset": args.preset, "num_envs": n,
-                                    "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
+                                    "starts": starts, "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
                                     "backend": jax.default_backend()}) + "\n")
 
