@@ -15,12 +15,11 @@ import json
 import sys
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.checkpoint import read_config
 from mjx_assist.agents.networks import INITS
+from mjx_assist.checkpoint import read_config
 from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
 from mjx_assist.run_log import ProgressBar
-
 
 STARTS = ("staggered", "lockstep")
 

@@ -25,7 +25,6 @@ from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import ROBOTS
 from mjx_assist.training import Trainer
 
-
 STARTS = ("staggered", "lockstep")
 
 

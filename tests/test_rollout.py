@@ -21,8 +21,10 @@ class ClockEnv:
     the current observation and both actions, so any misalignment of the trajectory shows."""
 
     episode_steps = LENGTH
-    obs_size = {"robot": 3, "human": 3}
-    action_size = {"robot": 2, "human": 2}
+
+    def __init__(self):
+        self.obs_size = {"robot": 3, "human": 3}
+        self.action_size = {"robot": 2, "human": 2}
 
     def reset(self, key):
         info = {"step": jnp.zeros((), jnp.int32), "key": key, "task_success": jnp.zeros(())}
@@ -61,7 +63,7 @@ def lppo_rollout(request):
 
 
 def test_every_step_lines_up(lppo_rollout):
-    stagger, (trainer, params, traj, stats) = lppo_rollout
+    stagger, (trainer, params, traj, _) = lppo_rollout
     T, S, B = traj["done"].shape
     clock = np.rint(traj["obs"]["robot"][..., 0] * LENGTH).astype(int)  # [T, S, B] the step each obs shows
     start = (np.arange(B) % LENGTH) if stagger else np.zeros(B, int)
@@ -80,13 +82,14 @@ def test_every_step_lines_up(lppo_rollout):
     # final value: at the time limit, the value of the last observation (step 200) with the ending
     # episode's own z (not the next episode's); elsewhere the next step's observation
     final_obs = np.concatenate([np.ones((S, B, 1)), np.zeros((S, B, 2))], -1).astype(np.float32)
+    seed_params = lambda agent, s: jax.tree.map(lambda x: x[s], params[agent])
     for t, s, b in zip(*np.nonzero(traj["done"])):
-        v_old = human.value(jax.tree.map(lambda x: x[s], params["human"]), final_obs[s, b], traj["z"][t, s, b])
+        v_old = human.value(seed_params("human", s), final_obs[s, b], traj["z"][t, s, b])
         assert traj["final_value"]["human"][t, s, b] == pytest.approx(float(v_old), abs=1e-5)
         if t + 1 < T:
-            v_new = human.value(jax.tree.map(lambda x: x[s], params["human"]), final_obs[s, b], traj["z"][t + 1, s, b])
+            v_new = human.value(seed_params("human", s), final_obs[s, b], traj["z"][t + 1, s, b])
             assert abs(float(v_new) - float(v_old)) > 1e-6  # the redrawn z would give another value
-        value_r = robot.value(jax.tree.map(lambda x: x[s], params["robot"]), final_obs[s, b], jnp.zeros(0))
+        value_r = robot.value(seed_params("robot", s), final_obs[s, b], jnp.zeros(0))
         assert traj["final_value"]["robot"][t, s, b] == pytest.approx(float(value_r), abs=1e-5)
     not_done = ~traj["done"][:-1]
     np.testing.assert_allclose(traj["final_value"]["human"][:-1][not_done], traj["value"]["human"][1:][not_done],
@@ -99,7 +102,7 @@ def test_every_step_lines_up(lppo_rollout):
 
 def test_staggered_first_episodes_are_not_counted(lppo_rollout):
     stagger, (_, _, traj, stats) = lppo_rollout
-    T, S, B = traj["done"].shape
+    _, S, B = traj["done"].shape
     clock = np.rint(traj["obs"]["robot"][..., 0] * LENGTH).astype(int)
     # an episode counts if it started at a reset: every env's first one in lockstep, only env 0's when staggered
     counted = traj["done"].copy()
@@ -138,7 +141,7 @@ def test_partial_auto_reset_equals_resetting_the_whole_batch():
     state = jax.vmap(env.reset)(keys)
     state = state.replace(info={**state.info, "step": jnp.array([199, 5, 199, 0, 7, 150])})
     action = {"robot": jnp.ones((6, 2)), "human": jnp.ones((6, 2))}
-    full, stepped_full = BatchedAutoReset(env).step_with_final(state, action)
+    full, _ = BatchedAutoReset(env).step_with_final(state, action)
     some, stepped_some = BatchedAutoReset(env, max_resets=2).step_with_final(state, action)
     few, _ = BatchedAutoReset(env, max_resets=1).step_with_final(state, action)  # 2 done, one at a time
     for other in (some, few):
