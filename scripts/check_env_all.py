@@ -6,10 +6,10 @@ import time
 
 os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.expanduser("~/.cache/mjx_assist/jax"))
 
-import gymnasium  # noqa: E402
-from gymnasium.utils.env_checker import check_env  # noqa: E402
+import gymnasium
+from gymnasium.utils.env_checker import check_env
 
-from mjx_assist import ENV_IDS  # noqa: E402  (importing mjx_assist registers the ids)
+from mjx_assist import ENV_IDS  # importing mjx_assist registers the ids
 
 for name in ENV_IDS:
     t = time.time()
