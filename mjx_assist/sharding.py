@@ -68,7 +68,8 @@ def carry_shardings(mesh: Mesh, carry):
         z=env_axis1,
         value_states=replicated,
         episode=jax.tree.map(lambda _: env_axis1, r.episode),
+        counted=env_axis1,
         key=replicated,
     )
     return carry.replace(agents=jax.tree.map(lambda _: replicated, carry.agents), rollout=rollout,
-                         epoch=replicated)
+                         epoch=replicated, stopped=replicated)
