@@ -1,6 +1,7 @@
 """Train a caregiver and a care-receiver on the feeding task.
 
     python train.py --robot jaco --method ppo-lppo-adv            # defaults: fast preset, 6M steps
+    python train.py --robot jaco --method td3-ltd3                # TD3 + LTD3, 2M steps (the paper's)
     python train.py --robot jaco --preset paper --total-steps 8000 # a small run (CPU)
     python train.py --resume runs/jaco-ppo-lppo-adv-s0            # continue an interrupted run
 
@@ -11,17 +12,19 @@ with --coordinator HOST:PORT --num-processes N --process-id I, and --devices 0 t
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.agents.networks import INITS
-from mjx_assist.checkpoint import read_config
 from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
-from mjx_assist.run_log import ProgressBar
+from mjx_assist.training.checkpoint import read_config
+from mjx_assist.training.run_log import ProgressBar
 
 STARTS = ("staggered", "lockstep")
+TD3_FLAGS = ("batch_size", "update_ratio", "start_steps", "update_after", "replay_size")
 
 
 def parse(argv=None):
@@ -36,6 +39,12 @@ def parse(argv=None):
                    "default 0.01")
     p.add_argument("--starts", help="staggered: the first episodes' lengths spread over [1, 200]; lockstep: every "
                    "env starts at step 0 (default: staggered for the fast preset, lockstep for the paper's)")
+    td3 = p.add_argument_group("TD3 methods (defaults: the preset's)")
+    td3.add_argument("--batch-size", type=int, help="transitions per gradient update")
+    td3.add_argument("--update-ratio", type=float, help="gradient updates per transition collected")
+    td3.add_argument("--start-steps", type=int, help="env steps per seed with uniform random actions first")
+    td3.add_argument("--update-after", type=int, help="transitions in the buffer before the first update")
+    td3.add_argument("--replay-size", type=int, help="replay capacity per agent and seed")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num-seeds", type=int, help="seeds trained together (vmapped); default 1")
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
@@ -85,15 +94,20 @@ def parse(argv=None):
             run["stagger_starts"] = args.starts == "staggered"
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles)
         ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
-        return TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run), False, args
+        cfg = TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run)
+        td3 = {k: v for k in TD3_FLAGS if (v := getattr(args, k)) is not None}
+        if td3:
+            if not METHODS[args.method].off_policy:
+                p.error(f"--{next(iter(td3)).replace('_', '-')} applies to the TD3 methods, not {args.method}")
+            cfg = dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, **td3))
+        return cfg, False, args
     except ValueError as e:
         p.error(str(e))
 
 
 def main(argv=None):
     cfg, resume, args = parse(argv)
-    from mjx_assist import sharding
-    from mjx_assist.training import train
+    from mjx_assist.training import sharding, train
 
     if args.distributed:
         try:

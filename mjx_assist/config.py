@@ -88,6 +88,57 @@ class LatentConfig:
 
 
 @dataclass(frozen=True)
+class TD3Config:
+    """Spinning Up's TD3, used by both agents of the TD3 methods, and LTD3's information step for the
+    receiver (Osa, Tangkaratt & Sugiyama 2022). The defaults are the paper preset's: one update of batch 100
+    per transition; the fast preset uses larger batches and fewer updates (docs/results.md)."""
+
+    hidden: tuple[int, ...] = (256, 256)
+    """Hidden units of the ReLU MLPs of the actor and of each twin critic."""
+    pi_lr: float = 1e-3
+    """Adam learning rate of the actor."""
+    q_lr: float = 1e-3
+    """Adam learning rate of the twin critics."""
+    gamma: float = 0.99
+    """Discount (the 200-step time limit bootstraps; only a true terminal would not)."""
+    polyak: float = 0.995
+    """Target networks move as target ← polyak · target + (1 − polyak) · online, after each actor step."""
+    batch_size: int = 100
+    """Transitions per gradient update, drawn uniformly from the replay buffer."""
+    update_ratio: float = 1.0
+    """Gradient updates per transition collected (Spinning Up: 50 updates every 50 env steps = 1). An epoch
+    of num_envs × steps_per_env transitions is followed by round(update_ratio × that) updates, at least one."""
+    replay_size: int = 1_000_000
+    """Replay capacity per agent and seed, in transitions."""
+    start_steps: int = 10_000
+    """Env steps per seed with uniform random actions before the policy acts (counted in whole epochs)."""
+    update_after: int = 1_000
+    """Transitions in the buffer before the first update."""
+    act_noise: float = 0.1
+    """Standard deviation of the Gaussian exploration noise on the actor's actions (actions are clipped to
+    [-1, 1])."""
+    target_noise: float = 0.2
+    """Standard deviation of the target policy smoothing noise."""
+    noise_clip: float = 0.5
+    """The smoothing noise is clipped to [-noise_clip, noise_clip]."""
+    policy_delay: int = 2
+    """Critic updates per actor update; the targets move with the actor."""
+    embed_max: int = 100
+    """LTD3: z is embedded by a linear layer and a ReLU to min(obs_dim, embed_max) units (reference code)."""
+    info_every: int = 5
+    """LTD3: updates between information steps (the paper: every 5; the reference code: 4)."""
+    info_lr: float = 3e-4
+    """LTD3: Adam learning rate of the information step over the actor and the posterior together."""
+    info_b1: float = 0.5
+    """LTD3: Adam β1 of the information step (the reference code's (0.5, 0.999))."""
+    info_weight_clip: float = 0.3
+    """LTD3: each sample's information loss is weighted by exp(Q − max Q) / mean(exp(Q − max Q)) clipped to
+    [1 − clip, 1 + clip], with Q the target critics' min at (s, μ(s, z), z)."""
+    posterior_hidden: tuple[int, ...] = (256, 256)
+    """LTD3: hidden units of the posterior's ReLU MLP, a regression of z on (s, a)."""
+
+
+@dataclass(frozen=True)
 class RunConfig:
     seed: int = 0
     """Base seed. Seed i of a multi-seed run draws its randomness from fold_in(PRNGKey(seed), i), so runs
@@ -122,10 +173,12 @@ class RunConfig:
 @dataclass(frozen=True)
 class TrainConfig:
     method: str = "ppo-lppo-adv"
-    """Learner pairing, a key of mjx_assist.agents.methods.METHODS (ppo-ppo, ppo-lppo, ppo-lppo-adv)."""
+    """Learner pairing, a key of mjx_assist.agents.methods.METHODS (ppo-ppo, ppo-lppo, ppo-lppo-adv,
+    td3-td3, td3-ltd3, td3-ltd3-adv)."""
     env: EnvConfig = field(default_factory=EnvConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
     latent: LatentConfig = field(default_factory=LatentConfig)
+    td3: TD3Config = field(default_factory=TD3Config)
     run: RunConfig = field(default_factory=RunConfig)
 
     def __post_init__(self):
@@ -156,6 +209,27 @@ class TrainConfig:
                              ("latent.posterior_hidden", z.posterior_hidden)]:
             _check(len(hidden) > 0 and all(isinstance(h, int) and h > 0 for h in hidden),
                    f"{name} must be positive integers, got {hidden!r}")
+        t = self.td3
+        for name, value in [("td3.pi_lr", t.pi_lr), ("td3.q_lr", t.q_lr), ("td3.info_lr", t.info_lr),
+                            ("td3.update_ratio", t.update_ratio)]:
+            _check(value > 0, f"{name} must be positive, got {value}")
+        for name, value in [("td3.gamma", t.gamma), ("td3.polyak", t.polyak), ("td3.info_b1", t.info_b1),
+                            ("td3.info_weight_clip", t.info_weight_clip)]:
+            _check(0 <= value <= 1, f"{name} must be in [0, 1], got {value}")
+        for name, value in [("td3.act_noise", t.act_noise), ("td3.target_noise", t.target_noise),
+                            ("td3.noise_clip", t.noise_clip), ("td3.start_steps", t.start_steps),
+                            ("td3.update_after", t.update_after)]:
+            _check(value >= 0, f"{name} must be non-negative, got {value}")
+        for name, value in [("td3.batch_size", t.batch_size), ("td3.replay_size", t.replay_size),
+                            ("td3.policy_delay", t.policy_delay), ("td3.embed_max", t.embed_max),
+                            ("td3.info_every", t.info_every)]:
+            _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
+        for name, hidden in [("td3.hidden", t.hidden), ("td3.posterior_hidden", t.posterior_hidden)]:
+            _check(len(hidden) > 0 and all(isinstance(h, int) and h > 0 for h in hidden),
+                   f"{name} must be positive integers, got {hidden!r}")
+        if METHODS[self.method].off_policy:
+            _check(self.steps_per_epoch <= t.replay_size,
+                   f"an epoch's {self.steps_per_epoch} transitions exceed td3.replay_size ({t.replay_size})")
         _check(isinstance(r.devices, int) and r.devices >= 0,
                f"run.devices must be a non-negative integer, got {r.devices!r}")
         _check(r.devices == 0 or r.num_envs % r.devices == 0,
@@ -172,6 +246,11 @@ class TrainConfig:
     def num_epochs(self) -> int:
         return -(-self.run.total_steps // self.steps_per_epoch)
 
+    @property
+    def updates_per_epoch(self) -> int:
+        """Gradient updates per agent after each epoch of the off-policy loop."""
+        return max(1, round(self.td3.update_ratio * self.steps_per_epoch))
+
     # -------------------------------------------------------------------------------------- constructors
     @classmethod
     def preset(cls, name: str = "fast", **overrides) -> TrainConfig:
@@ -179,10 +258,22 @@ class TrainConfig:
         epoch as in the paper (20 envs × one whole 200-step episode each, in lockstep: the batch Spinning Up
         collects with one env).
         `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...)."""
+        from mjx_assist.agents.methods import METHODS
+
         _choice("preset", name, PRESETS)
         run_fields = {f.name for f in dataclasses.fields(RunConfig)}
         run_kw = {k: overrides.pop(k) for k in list(overrides) if k in run_fields}
-        if name == "paper":
+        method = METHODS.get(overrides.get("method", cls.method))
+        if method is not None and method.off_policy:
+            # the evaluation point of the paper's TD3 rows (TD3-TD3 and TD3-LTD3 degrade later)
+            run_kw.setdefault("total_steps", method.paper_steps)
+            if name == "paper":  # Spinning Up: one env, 50 updates of batch 100 after every 50 steps
+                run_kw = {"num_envs": 1, "steps_per_env": 50, "log_every": 100, "checkpoint_every": 1000,
+                          "stagger_starts": False, **run_kw}
+            else:  # thousands of envs: batches of 1024, one update per 128 transitions (8 samples each)
+                run_kw = {"num_envs": 1024, "steps_per_env": 8, **run_kw}
+                overrides.setdefault("td3", TD3Config(batch_size=1024, update_ratio=1 / 128))
+        elif name == "paper":
             # one episode per env and epoch, as Spinning Up's single env collects 20 whole episodes
             run_kw = {"num_envs": 20, "steps_per_env": EPISODE_STEPS, "checkpoint_every": 50,
                       "log_every": 10, "stagger_starts": False, **run_kw}
@@ -199,7 +290,7 @@ class TrainConfig:
     @classmethod
     def from_json(cls, text: str) -> TrainConfig:
         d = json.loads(text)
-        parts = {"env": EnvConfig, "ppo": PPOConfig, "latent": LatentConfig, "run": RunConfig}
+        parts = {"env": EnvConfig, "ppo": PPOConfig, "latent": LatentConfig, "td3": TD3Config, "run": RunConfig}
         kw = {}
         for name, part in parts.items():
             values = {**_BEFORE_FIELD.get(name, {}), **d.get(name, {})}

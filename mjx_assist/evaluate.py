@@ -18,11 +18,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjx_assist import checkpoint as ckpt_lib
 from mjx_assist.agents.adversary import uniform_latents
 from mjx_assist.agents.methods import make_learners
 from mjx_assist.envs import EPISODE_STEPS, make_env
 from mjx_assist.training import EPISODE_TERMS
+from mjx_assist.training import checkpoint as ckpt_lib
 
 
 class LoadedRun:
@@ -146,7 +146,7 @@ def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=No
 
 
 def _write_video(env, states, path):
-    from mjx_assist.render import StateRenderer, write_video
+    from mjx_assist.envs.render import StateRenderer, write_video
 
     renderer = StateRenderer(env)
     write_video([renderer(s) for s in states], path)

@@ -21,9 +21,8 @@ os.environ["XLA_FLAGS"] = os.environ.get("XLA_FLAGS", "") + f" --xla_force_host_
 import jax
 from probe_env import ProbeEnv
 
-from mjx_assist import sharding
 from mjx_assist.config import PPOConfig, TrainConfig
-from mjx_assist.training import Trainer, train
+from mjx_assist.training import Trainer, sharding, train
 
 EPOCHS = 4
 

@@ -20,10 +20,9 @@ import numpy as np
 import pytest
 from probe_env import ProbeEnv
 
-from mjx_assist import run_log
-from mjx_assist.checkpoint import CheckpointError, Checkpoints, read_config, write_config
 from mjx_assist.config import RunConfig, TrainConfig
-from mjx_assist.training import Trainer, train
+from mjx_assist.training import Trainer, run_log, train
+from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config, write_config
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)

@@ -19,7 +19,7 @@ def run(*args, timeout=900):
 
 def test_default_job_zero_policy(tmp_path):
     out = tmp_path / "summary.json"
-    r = run("mjx_assist.rollout", "--robot", "jaco", "--envs", "2", "--policy", "zero", "--json", str(out))
+    r = run("mjx_assist.studies.rollout", "--robot", "jaco", "--envs", "2", "--policy", "zero", "--json", str(out))
     assert r.returncode == 0, r.stderr[-2000:]
     summary = json.loads(out.read_text())["summary"]
     # still person and arm: no action penalty, nothing spilled, the return is the distance term
@@ -31,11 +31,11 @@ def test_default_job_zero_policy(tmp_path):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (("mjx_assist.bench", "--robot", "kuka"), "unknown robot 'kuka'; valid robots: pr2, jaco, baxter, sawyer"),
-        (("mjx_assist.rollout", "--robot", "kuka"), "invalid choice: 'kuka'"),
-        (("mjx_assist.rollout", "--envs", "0"), "--envs must be at least 1"),
-        (("mjx_assist.rollout", "--noise", "0.3"), "--noise must be at least 0, and only the feeder takes it"),
-        (("mjx_assist.render", "--robot", "kuka"), "unknown robot 'kuka'"),
+        (("mjx_assist.studies.bench", "--robot", "kuka"), "unknown robot 'kuka'; valid robots: pr2, jaco, baxter, sawyer"),
+        (("mjx_assist.studies.rollout", "--robot", "kuka"), "invalid choice: 'kuka'"),
+        (("mjx_assist.studies.rollout", "--envs", "0"), "--envs must be at least 1"),
+        (("mjx_assist.studies.rollout", "--noise", "0.3"), "--noise must be at least 0, and only the feeder takes it"),
+        (("mjx_assist.studies.render", "--robot", "kuka"), "unknown robot 'kuka'"),
     ],
 )
 def test_bad_arguments_one_line_error(args, message):

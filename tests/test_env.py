@@ -342,8 +342,8 @@ def test_observation_slices_match_mujoco(robot_env):
 def test_sincos_robot_angles(jaco):
     """robot_angles="sincos" replaces the 7 wrapped angles by their sines and cosines and leaves the rest of
     the observation as it was; the feeder reads its angles back from them and acts as on the wrapped env."""
-    from mjx_assist.clone_probe import to_sincos
-    from mjx_assist.feeder import make_feeder
+    from mjx_assist.studies.clone_probe import to_sincos
+    from mjx_assist.studies.feeder import make_feeder
 
     env = make_env("jaco", robot_angles="sincos")
     assert env.obs_size == {"robot": 32, "human": 23} and env.robot_obs_slices["angles"] == slice(10, 24)
@@ -452,7 +452,7 @@ def test_render_frame(jaco):
 def test_render_video(jaco, tmp_path):
     import imageio.v2 as imageio
 
-    from mjx_assist.render import write_video
+    from mjx_assist.envs.render import write_video
 
     state = jaco.start(seed=20)
     frames = []

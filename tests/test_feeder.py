@@ -1,4 +1,4 @@
-"""The scripted caregiver (mjx_assist/feeder.py) feeds through the env's own action interface: the arm's
+"""The scripted caregiver (mjx_assist/studies/feeder.py) feeds through the env's own action interface: the arm's
 motion carries the food in the scoop to the mouth, where it is eaten, none spilled. This checks the
 control law, the food's contacts with the scoop and the eaten test together, end to end."""
 
@@ -8,7 +8,7 @@ import jax
 import numpy as np
 
 from mjx_assist.envs.feeding import EATEN
-from mjx_assist.feeder import STEP_GAIN, make_feeder
+from mjx_assist.studies.feeder import STEP_GAIN, make_feeder
 
 STEPS = 100  # the feeder reaches the mouth in 50-80 steps from the banks' initial states
 

@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mjx_assist.clone_probe import fit, to_sincos
+from mjx_assist.studies.clone_probe import fit, to_sincos
 
 
 def test_fit_recovers_a_smooth_map_and_generalises():
@@ -40,8 +40,8 @@ def test_warm_start_puts_the_clone_in_the_caregivers_policy_mean():
     from probe_env import ProbeEnv
 
     from mjx_assist.config import TrainConfig
+    from mjx_assist.studies.warm_start_probe import with_clone
     from mjx_assist.training import Trainer
-    from mjx_assist.warm_start_probe import with_clone
 
     cfg = TrainConfig.preset("fast", method="ppo-ppo", num_envs=4, steps_per_env=10, total_steps=40, num_seeds=2)
     trainer = Trainer(cfg, ProbeEnv())

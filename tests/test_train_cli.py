@@ -22,6 +22,12 @@ from mjx_assist.agents.methods import METHODS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TINY = ("--robot", "jaco", "--preset", "paper", "--num-envs", "2", "--steps-per-env", "10")
+# TD3 with a tiny budget: learning starts at once, on small batches
+TINY_TD3 = ("--start-steps", "10", "--update-after", "10", "--batch-size", "8", "--replay-size", "100")
+
+
+def tiny(method):
+    return TINY + (TINY_TD3 if METHODS[method].off_policy else ())
 
 
 def start(script, *args):
@@ -43,12 +49,17 @@ def runs(tmp_path_factory):
     program compiles once: the later phases reuse the compilation cache."""
     base = tmp_path_factory.mktemp("cli")
     dirs = {m: base / m for m in METHODS}
-    for p in [start("train.py", *TINY, "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()]:
+    for p in [start("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()]:
         finish(p)
     outputs = {}
     # ppo-lppo and ppo-lppo-adv evaluate with the same networks: one compile serves both
     phases = [
-        {m: ("eval.py", "--checkpoint", str(dirs[m]), "--episodes", "2") for m in ("ppo-ppo", "ppo-lppo")},
+        {m: ("eval.py", "--checkpoint", str(dirs[m]), "--episodes", "2") for m in METHODS if m != "ppo-lppo-adv"},
+        # cross-play across the families: a PPO caregiver with an LTD3 receiver, and a TD3 one with an LPPO one
+        {"ppo+ltd3": ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["td3-ltd3"]),
+                      "--episodes", "2", "--z", "0.5", "0.5", "--json", str(base / "ppo+ltd3.json")),
+         "td3+lppo": ("eval.py", "--checkpoint", str(dirs["td3-td3"]), "--receiver", str(dirs["ppo-lppo"]),
+                      "--episodes", "2", "--json", str(base / "td3+lppo.json"))},
         {"ppo-lppo-adv": ("eval.py", "--checkpoint", str(dirs["ppo-lppo-adv"]), "--episodes", "2"),
          "cross": ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["ppo-lppo"]),
                    "--episodes", "2", "--z", "0.9", "-0.9", "--json", str(base / "cross.json"),
@@ -98,13 +109,22 @@ def test_resume_matches_uninterrupted_and_cross_play(runs):
     cross = json.loads((base / "cross.json").read_text())
     assert cross["method"] == "ppo-ppo" and cross["receiver_method"] == "ppo-lppo" and cross["z"] == [0.9, -0.9]
     assert (base / "cross.mp4").stat().st_size > 10_000  # 200 rendered frames of the first episode
+    for name, caregiver, receiver in (("ppo+ltd3", "ppo-ppo", "td3-ltd3"), ("td3+lppo", "td3-td3", "ppo-lppo")):
+        pair = json.loads((base / f"{name}.json").read_text())
+        assert (pair["method"], pair["receiver_method"]) == (caregiver, receiver)
+        assert -400 < pair["mean"]["return"] < 0
+        # not the caregiver's own pairing: its own receiver gives other episodes
+        assert pair["mean"]["return"] != json.loads((dirs[caregiver] / "eval.json").read_text())["mean"]["return"]
 
 
 @pytest.mark.parametrize(
     "script, args, message",
     [
         ("train.py", ("--robot", "kuka"), "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
-        ("train.py", ("--method", "sac"), "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv"),
+        ("train.py", ("--method", "sac"),
+         "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv, td3-td3, td3-ltd3, td3-ltd3-adv"),
+        ("train.py", ("--method", "ppo-ppo", "--batch-size", "8"), "--batch-size applies to the TD3 methods"),
+        ("train.py", ("--method", "td3-td3", "--replay-size", "10"), "exceed td3.replay_size (10)"),
         ("train.py", ("--preset", "slow"), "unknown preset 'slow'; valid: fast, paper"),
         ("train.py", ("--robot-angles", "polar"), "unknown robot-angles 'polar'; valid: wrapped, sincos"),
         ("train.py", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),

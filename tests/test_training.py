@@ -12,9 +12,9 @@ import pytest
 from probe_env import ProbeEnv
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.checkpoint import CheckpointError, Checkpoints
 from mjx_assist.config import EnvConfig, LatentConfig, TrainConfig
 from mjx_assist.training import Trainer, train
+from mjx_assist.training.checkpoint import CheckpointError, Checkpoints
 
 CORNERS = jnp.array([[-0.9, -0.9], [-0.9, 0.9], [0.9, -0.9], [0.9, 0.9]])
 

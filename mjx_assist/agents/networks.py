@@ -99,3 +99,61 @@ class Posterior(nn.Module):
 def gaussian_log_prob(x, mean, log_std):
     """Log density of a diagonal Gaussian, summed over the last axis."""
     return distrax.MultivariateNormalDiag(mean, jnp.exp(log_std)).log_prob(x)
+
+
+# ------------------------------------------------------------------------------------------ TD3 / LTD3
+# ReLU MLPs with PyTorch's default init, as Spinning Up's TD3 and the reference LTD3 have. With a latent
+# (LTD3), z first passes through its own linear layer to min(obs_dim, embed_max) units and a ReLU, then
+# joins the input, in the actor and in each twin critic.
+
+
+class ReluMLP(nn.Module):
+    hidden: Sequence[int]
+    out: int
+
+    @nn.compact
+    def __call__(self, x):
+        for h in self.hidden:
+            x = nn.relu(dense(h, x.shape[-1], "spinning_up")(x))
+        return dense(self.out, x.shape[-1], "spinning_up")(x)
+
+
+class LatentEmbed(nn.Module):
+    """[obs, relu(W z + b)], or obs alone without a latent."""
+
+    units: int
+
+    @nn.compact
+    def __call__(self, obs, z):
+        if not z.shape[-1]:
+            return obs
+        return jnp.concatenate([obs, nn.relu(dense(self.units, z.shape[-1], "spinning_up")(z))], axis=-1)
+
+
+class DeterministicActor(nn.Module):
+    """μ(s, z) = limit · tanh(MLP([s, embed(z)]))."""
+
+    hidden: Sequence[int]
+    action_dim: int
+    embed_units: int
+    limit: float = 1.0
+
+    @nn.compact
+    def __call__(self, obs, z):
+        x = LatentEmbed(self.embed_units)(obs, z)
+        return self.limit * jnp.tanh(ReluMLP(self.hidden, self.action_dim)(x))
+
+
+class TwinCritic(nn.Module):
+    """(Q1, Q2)(s, a, z): two independent critics, each with its own latent embedding."""
+
+    hidden: Sequence[int]
+    embed_units: int
+
+    @nn.compact
+    def __call__(self, obs, action, z):
+        qs = []
+        for _ in range(2):
+            x = jnp.concatenate([LatentEmbed(self.embed_units)(obs, z), action], axis=-1)
+            qs.append(ReluMLP(self.hidden, 1)(x)[..., 0])
+        return qs[0], qs[1]

@@ -288,7 +288,7 @@ class FeedingEnv:
 
     def render(self, state: FeedingState, width: int = 640, height: int = 480) -> np.ndarray:
         """An RGB frame (height, width, 3) of one unbatched state, drawn offscreen by mujoco.Renderer."""
-        from mjx_assist.render import StateRenderer
+        from mjx_assist.envs.render import StateRenderer
 
         key = (width, height)
         if getattr(self, "_renderer_size", None) != key:

@@ -4,7 +4,7 @@ XLA fuses each level of a kinematic chain into the next and recomputes the paren
 inside every consumer, so the work grows steeply with the chain's depth: on 2 CPU cores one physics step
 of the Jaco scene (batch of 2) took 0.24 s, nearly all of it kinematics. An optimisation barrier after each
 level leaves the numbers unchanged and brings the step to 2 ms.
-Set MJX_ASSIST_FUSION_BARRIER=0 to measure without it (`python -m mjx_assist.bench` reports both).
+Set MJX_ASSIST_FUSION_BARRIER=0 to measure without it (`python -m mjx_assist.studies.bench` reports both).
 """
 
 from __future__ import annotations

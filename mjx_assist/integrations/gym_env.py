@@ -130,7 +130,7 @@ class _Wrapper:
         return jax.device_get((state.obs, state.reward, state.done, state.metrics, state.info["task_success"]))
 
     def _frame(self, state) -> np.ndarray:
-        from mjx_assist.render import StateRenderer
+        from mjx_assist.envs.render import StateRenderer
 
         # our own renderer (the env's is shared by every wrapper of its mode) so that close() frees its GL context
         if self._renderer is None:

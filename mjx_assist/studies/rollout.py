@@ -1,6 +1,6 @@
 """Whole episodes of a batch of envs in one jitted scan, with per-term sums.
 
-`python -m mjx_assist.rollout --robot jaco --envs 8 --policy random` prints the mean episode return and
+`python -m mjx_assist.studies.rollout --robot jaco --envs 8 --policy random` prints the mean episode return and
 the sum of each reward term, the numbers the spec gives for upstream under uniform random actions;
 `--policy feeder` runs the scripted caregiver of `feeder.py`.
 """
@@ -28,7 +28,7 @@ def scripted_policy(name: str, env=None, noise: float = 0.0):
     if name == "feeder":
         if env is None:
             raise ValueError("the feeder policy needs the env it acts in")
-        from mjx_assist.feeder import make_feeder
+        from mjx_assist.studies.feeder import make_feeder
 
         return make_feeder(env, noise=noise)
 

@@ -6,7 +6,7 @@ takes the observations of `envs` fresh resets and reports the root mean square o
 action, over `seeds` initialisations, for the landed init (flax's lecun-normal), Spinning Up's
 (PyTorch's nn.Linear) and Spinning Up's with the output layer scaled by ppo.pi_out_scale.
 
-    python -m mjx_assist.init_probe --robot jaco --json docs/bench/init_action_rms_jaco.json
+    python -m mjx_assist.studies.init_probe --robot jaco --json docs/bench/init_action_rms_jaco.json
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Throughput of the feeding env: env steps per second (one env step = 0.1 s simulated, both agents acting)
-against the batch size. `python -m mjx_assist.bench --robot jaco --batch 1024 4096 16384`.
+against the batch size. `python -m mjx_assist.studies.bench --robot jaco --batch 1024 4096 16384`.
 
 Each measurement jits one `lax.scan` of `--steps` batched steps with uniform random actions and automatic
 resets, runs it once to compile, then times `--repeats` runs. Results print as a markdown table and, with
@@ -21,7 +21,7 @@ import mujoco
 
 from mjx_assist.envs import ROBOTS, make_env, mjx_patch
 from mjx_assist.envs.wrappers import BatchedAutoReset
-from mjx_assist.rollout import scripted_policy
+from mjx_assist.studies.rollout import scripted_policy
 
 
 def _food_geoms(m):

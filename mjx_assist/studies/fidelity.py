@@ -1,7 +1,7 @@
 """Measurements for docs/fidelity.md: joint step response (rad per env step with |a| = 1 held for ten steps,
 first step and steady state), to compare with the table of spec section 1.1.
 
-`python -m mjx_assist.fidelity --robot jaco`
+`python -m mjx_assist.studies.fidelity --robot jaco`
 """
 
 from __future__ import annotations

@@ -58,7 +58,7 @@ def make_mesh(devices: int) -> Mesh | None:
 
 def carry_shardings(mesh: Mesh, carry):
     """Shardings of a TrainCarry: the env batch [S·B, ...] and the per-env arrays [S, B, ...] of the rollout
-    are split along the envs; the rest is replicated."""
+    are split along the envs; the rest (the off-policy loop's replay buffers too) is replicated."""
     replicated = NamedSharding(mesh, P())
     env_axis0 = NamedSharding(mesh, P("data"))
     env_axis1 = NamedSharding(mesh, P(None, "data"))
@@ -72,4 +72,5 @@ def carry_shardings(mesh: Mesh, carry):
         key=replicated,
     )
     return carry.replace(agents=jax.tree.map(lambda _: replicated, carry.agents), rollout=rollout,
-                         epoch=replicated, stopped=replicated)
+                         epoch=replicated, stopped=replicated,
+                         extra=jax.tree.map(lambda _: replicated, carry.extra))

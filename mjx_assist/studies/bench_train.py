@@ -1,7 +1,9 @@
-"""End-to-end training throughput: env steps per second of whole epochs (rollout of both agents, GAE, and
-every agent's update), against the number of environments, per method.
+"""End-to-end training throughput: env steps per second of whole epochs (rollout of both agents, then
+every agent's update: GAE and PPO's epochs, or TD3's replay insertion and gradient updates), against the
+number of environments, per method.
 
-    python -m mjx_assist.bench_train --robot jaco --method ppo-ppo ppo-lppo ppo-lppo-adv --num-envs 1024 4096
+    python -m mjx_assist.studies.bench_train --robot jaco --method ppo-ppo ppo-lppo ppo-lppo-adv --num-envs 1024 4096
+    python -m mjx_assist.studies.bench_train --method td3-td3 td3-ltd3-adv --preset fast   # the preset's envs
 
 Each configuration is compiled, then timed alone: one warm-up call, then `--repeats` calls of `--epochs`
 epochs; the best call counts. Prints a markdown table and, with `--out`, JSON lines.
@@ -23,19 +25,21 @@ import jax.numpy as jnp
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import ROBOTS
-from mjx_assist.training import Trainer
+from mjx_assist.training import make_trainer
 
 STARTS = ("staggered", "lockstep")
 
 
 def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None):
-    run = {"num_envs": num_envs, "log_every": epochs, "checkpoint_every": epochs}
+    run = {"log_every": epochs, "checkpoint_every": epochs}
+    if num_envs:
+        run["num_envs"] = num_envs
     if starts:
         run["stagger_starts"] = starts == "staggered"
     if steps_per_env:
         run["steps_per_env"] = steps_per_env
     cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot), **run)
-    trainer = Trainer(cfg)
+    trainer = make_trainer(cfg)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
     compiled = trainer.run.lower(carry, jnp.int32(epochs)).compile()
@@ -59,7 +63,7 @@ def main(argv=None):
     p.add_argument("--robot", default="jaco")
     p.add_argument("--method", nargs="+", default=["ppo-lppo-adv"])
     p.add_argument("--preset", default="fast")
-    p.add_argument("--num-envs", type=int, nargs="+", default=[2048])
+    p.add_argument("--num-envs", type=int, nargs="+", default=[None], help="default: the preset's")
     p.add_argument("--steps-per-env", type=int, help="default: the preset's")
     p.add_argument("--epochs", type=int, default=2, help="epochs per timed call")
     p.add_argument("--repeats", type=int, default=2)
@@ -71,7 +75,7 @@ def main(argv=None):
         for v in values:
             if v not in valid:
                 p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
-    if min(args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
+    if min(n or 1 for n in args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
         p.error("--num-envs, --epochs and --repeats must be at least 1")
     jobs = [(m, n, st) for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
@@ -81,6 +85,7 @@ def main(argv=None):
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
                                                   starts)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
+        n = cfg.run.num_envs
         sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
         print(f"| {method} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
               flush=True)
@@ -89,6 +94,7 @@ def main(argv=None):
                 f.write(json.dumps({"robot": args.robot, "method": method, "preset": args.preset, "num_envs": n,
                                     "starts": starts, "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
+                                    "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
                                     "backend": jax.default_backend()}) + "\n")
 
 

@@ -7,7 +7,7 @@ keeping it is told by starting the training from it: this probe fits the clone (
 value function, receiver and optimiser states as initialised), and runs `epochs` epochs of the chosen
 method; the same carry without the clone runs beside it as the control. Every other setting is the preset's.
 
-    python -m mjx_assist.warm_start_probe --robot jaco --method ppo-ppo --epochs 12 --json out.json
+    python -m mjx_assist.studies.warm_start_probe --robot jaco --method ppo-ppo --epochs 12 --json out.json
 
 With the paper preset (20 envs x 200 steps) every epoch ends each env's episode once, so each row is the
 mean of 20 whole episodes. On the 2-core CPU machine the default run (two starts of 12 epochs) takes
@@ -24,9 +24,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.clone_probe import add_clone_args, collect, fit
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import ROBOTS, make_env
+from mjx_assist.studies.clone_probe import add_clone_args, collect, fit
 from mjx_assist.training import Trainer
 
 COLUMNS = ("return", "eaten", "spilled", "task_success", "distance")

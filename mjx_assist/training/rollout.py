@@ -1,4 +1,8 @@
-"""The shared on-policy rollout: both agents act in a batch of envs for a fixed number of steps.
+"""The rollout both training loops share: both agents act in a batch of envs for a fixed number of steps.
+
+What an agent does at a step is its `Actor`'s: the on-policy loop samples the Gaussian policy and records
+log-probabilities and values, the off-policy loop adds exploration noise and records the observation that
+the step reached (the replay buffer's next state).
 
 Shapes: S seeds × B envs per seed. The env batch is flat, [S·B], so that the auto-reset branch stays a real
 branch (a vmap over seeds would turn it into a select that resets every step); the learners' parameters
@@ -9,15 +13,27 @@ PPO) lives here, not in the env, and is redrawn where an episode ends.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol
 
 import jax
 import jax.numpy as jnp
 from flax import struct
 
 from mjx_assist.agents.adversary import adversarial_latents, uniform_latents
+from mjx_assist.envs import reward as reward_lib
 
 AGENTS = ("robot", "human")
+EPISODE_TERMS = (*reward_lib.TERMS, "eaten", "spilled", "hit")
+
+
+class Actor(Protocol):
+    """How one agent acts in the rollout (one seed: params unbatched, obs [B, o], z [B, d])."""
+
+    def act(self, params, obs, z, key, explore) -> tuple[jax.Array, dict]:
+        """(actions [B, a], what to record of this step, e.g. {"logp": [B], "value": [B]})."""
+
+    def after(self, params, final_obs, z) -> dict:
+        """What to record of the observation the step reached, before any reset replaced it."""
 
 
 @struct.dataclass
@@ -82,34 +98,39 @@ def redraw_latents(sample_latents: Callable, keys, params, states, z, done, max_
     return jax.lax.while_loop(lambda c: jnp.any(c[2]), body, (jnp.int32(0), z, done))[1]
 
 
-def make_rollout(wrapped_env, learners: dict, sample_latents: Callable, num_seeds: int, steps: int,
+def make_rollout(wrapped_env, actors: dict[str, Actor], sample_latents: Callable, num_seeds: int, steps: int,
                  episode_keys: tuple[str, ...], max_new_episodes: int | None = None):
-    """rollout(carry, params) -> (carry, trajectory, epoch stats).
+    """rollout(carry, params, explore=None) -> (carry, trajectory, epoch stats).
 
-    trajectory (leaves [T, S, B, ...]): obs, z, action, logp, value, final_value per agent (z is the
-    receiver's for both; the caregiver sees an empty one), reward, done. Epoch stats [S]: the number of
-    episodes that ended and the sums of their returns, reward terms and task success, over the episodes
-    that started at a reset (`carry.counted`). `max_new_episodes`: the most episodes of a seed that can end
-    on one step (None: any number)."""
-    robot, human = learners["robot"], learners["human"]
+    trajectory (leaves [T, S, B, ...]): obs and action per agent, z (the receiver's; the caregiver sees an
+    empty one), reward, done, time_limit (the step reached the episode's length), and what each actor records, as {key: {agent: ...}}. Epoch stats [S]: the
+    number of episodes that ended and the sums of their returns, reward terms and task success, over the
+    episodes that started at a reset (`carry.counted`). `explore` is passed to the actors (the off-policy
+    loop's random-action phase). `max_new_episodes`: the most episodes of a seed that can end on one step (None: any number)."""
 
     def step(state, _):
-        c, params, stats = state
+        c, params, explore, stats = state
         keys = jax.vmap(lambda k: jax.random.split(k, 4))(c.key)
         key_next, key_r, key_h, key_z = (keys[:, i] for i in range(4))
         obs = {a: split_seeds(c.env.obs[a], num_seeds) for a in AGENTS}
-        no_z = jnp.zeros(c.z.shape[:2] + (0,))
-        act_r, logp_r = per_seed(lambda p, o, z, k: robot.sample(p, o, z, k))(params["robot"], obs["robot"], no_z, key_r)
-        act_h, logp_h = per_seed(lambda p, o, z, k: human.sample(p, o, z, k))(params["human"], obs["human"], c.z, key_h)
-        value_r = per_seed(robot.value)(params["robot"], obs["robot"], no_z)
-        value_h = per_seed(human.value)(params["human"], obs["human"], c.z)
+        z_of = {"robot": jnp.zeros(c.z.shape[:2] + (0,)), "human": c.z}
+        act, record = {}, {}
+        for agent, key in (("robot", key_r), ("human", key_h)):
+            a, rec = per_seed(lambda p, o, z, k, actor=actors[agent]: actor.act(p, o, z, k, explore))(
+                params[agent], obs[agent], z_of[agent], key)
+            act[agent] = a
+            for k, v in rec.items():
+                record.setdefault(k, {})[agent] = v
 
-        env, stepped = wrapped_env.step_with_final(c.env, {"robot": flat(act_r), "human": flat(act_h)})
+        env, stepped = wrapped_env.step_with_final(c.env, {a: flat(act[a]) for a in AGENTS})
         final = {a: split_seeds(stepped.obs[a], num_seeds) for a in AGENTS}
-        final_r = per_seed(robot.value)(params["robot"], final["robot"], no_z)
-        final_h = per_seed(human.value)(params["human"], final["human"], c.z)
+        for agent in AGENTS:
+            for k, v in per_seed(actors[agent].after)(params[agent], final[agent], z_of[agent]).items():
+                record.setdefault(k, {})[agent] = v
         reward = split_seeds(stepped.reward, num_seeds)
         done = split_seeds(stepped.done, num_seeds)
+        # whether the step reached the time limit (then an ending episode was cut, not terminated)
+        time_limit = split_seeds(stepped.info["step"] >= wrapped_env.episode_steps, num_seeds)
 
         # a new style for each episode that starts; the adversary's search only runs on such steps
         z = jax.lax.cond(
@@ -131,21 +152,16 @@ def make_rollout(wrapped_env, learners: dict, sample_latents: Callable, num_seed
         }
         episode = {k: jnp.where(done, 0.0, v) for k, v in running.items()}
 
-        traj = {
-            "obs": obs, "z": c.z,
-            "action": {"robot": act_r, "human": act_h},
-            "logp": {"robot": logp_r, "human": logp_h},
-            "value": {"robot": value_r, "human": value_h},
-            "final_value": {"robot": final_r, "human": final_h},
-            "reward": reward, "done": done,
-        }
+        traj = {"obs": obs, "z": c.z, "action": act, "reward": reward, "done": done, "time_limit": time_limit,
+                **record}
         c = c.replace(env=env, z=z, episode=episode, counted=c.counted | done, key=key_next)
-        return (c, params, stats), traj
+        return (c, params, explore, stats), traj
 
-    def rollout(c: RolloutCarry, params):
+    def rollout(c: RolloutCarry, params, explore=None):
         zeros = jnp.zeros(num_seeds)
         stats = {k: zeros for k in ("episodes", "task_success", "return", *episode_keys)}
-        (c, _, stats), traj = jax.lax.scan(step, (c, params, stats), None, length=steps)
+        explore = jnp.bool_(False) if explore is None else explore
+        (c, _, _, stats), traj = jax.lax.scan(step, (c, params, explore, stats), None, length=steps)
         return c, traj, stats
 
     return rollout

@@ -8,7 +8,7 @@ on `demos` episodes (acting with Gaussian noise so that the states also cover of
 the noise-free action), fits one MLP per form by least squares on three quarters of the episodes, reports the
 error on the rest, and runs each clone deterministically on `envs` fresh episodes with a still person.
 
-    python -m mjx_assist.clone_probe --robot jaco --seed 0 --json docs/bench/clone/jaco_s0.json
+    python -m mjx_assist.studies.clone_probe --robot jaco --seed 0 --json docs/bench/clone/jaco_s0.json
 
 About six minutes on a 2-core CPU. Fewer demonstrations than the default 128 do not cover the initial
 states: with 16 the clones' held-out error exceeds the labels' variance.
@@ -28,8 +28,8 @@ import optax
 
 from mjx_assist.agents.networks import MLP
 from mjx_assist.envs import EPISODE_STEPS, ROBOTS, make_env
-from mjx_assist.feeder import make_feeder
-from mjx_assist.rollout import make_episodes, summarise
+from mjx_assist.studies.feeder import make_feeder
+from mjx_assist.studies.rollout import make_episodes, summarise
 
 FORMS = ("wrapped", "sincos")
 HIDDEN = (64, 64)

@@ -20,8 +20,8 @@ import jax
 import numpy as np
 import orbax.checkpoint as ocp
 
-from mjx_assist import sharding
 from mjx_assist.config import TrainConfig
+from mjx_assist.training import sharding
 
 
 class CheckpointError(ValueError):

@@ -1,0 +1,120 @@
+"""The off-policy loop (TD3, LTD3): an epoch is a rollout of both agents into their replay buffers, then
+a fixed number of gradient updates per agent, all in one compiled function.
+
+Per epoch of B envs × T steps per seed: the agents act with exploration noise (uniform random actions
+while fewer than `td3.start_steps` env steps per seed are done, counted at the epoch's start); each
+agent's buffer takes the epoch's T·B transitions (the receiver's with their episode's z); then, once a
+buffer holds `td3.update_after` transitions, `cfg.updates_per_epoch` updates of `td3.batch_size` follow,
+the receiver's first, then the caregiver's (the order of the on-policy loop). The 200-step time limit is
+not a terminal: its transitions bootstrap (Spinning Up). The buffers live in the carry (`TrainCarry.extra`),
+so a resumed run continues with exactly the buffers it had.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from mjx_assist.agents import replay
+from mjx_assist.training.base import TrainCarry, TrainerBase
+from mjx_assist.training.rollout import AGENTS
+
+# an update's metrics that are averaged over the updates that ran that step (flag key -> metric keys)
+_SOMETIMES = {"pi_step": ("pi_loss",), "info_step": ("info_loss", "info_mse")}
+
+
+class ExploringActor:
+    """Acts with exploration noise (or at random during the start steps); records the observation the step
+    reached, the next state of the stored transition."""
+
+    def __init__(self, learner):
+        self.learner = learner
+
+    def act(self, params, obs, z, key, explore):
+        return self.learner.explore(params, obs, z, key, explore), {}
+
+    def after(self, params, final_obs, z):
+        return {"next_obs": final_obs}
+
+
+class OffPolicyTrainer(TrainerBase):
+    """TD3 / LTD3 for both agents."""
+
+    def _actors(self):
+        return {a: ExploringActor(self.learners[a]) for a in AGENTS}
+
+    def _init_extra(self, agents):
+        """An empty replay buffer per agent and seed (leaves [S, C, ...])."""
+        S, cap = self.num_seeds, self.cfg.td3.replay_size
+        buffers = {}
+        for agent in AGENTS:
+            lrn = self.learners[agent]
+            one = {"obs": jnp.zeros(lrn.obs_dim), "action": jnp.zeros(lrn.action_dim), "reward": jnp.zeros(()),
+                   "next_obs": jnp.zeros(lrn.obs_dim), "terminal": jnp.zeros(()), "z": jnp.zeros(lrn.latent_dim)}
+            buf = replay.empty(one, cap)
+            buffers[agent] = jax.tree.map(lambda x: jnp.broadcast_to(x, (S,) + x.shape), buf)
+        return buffers
+
+    def _epoch(self, carry: TrainCarry):
+        cfg = self.cfg
+        params = {a: carry.agents[a].params for a in AGENTS}
+        explore = carry.epoch * cfg.steps_per_epoch < cfg.td3.start_steps
+        rollout, traj, stats = self.rollout(carry.rollout, params, explore)
+        keys = jax.vmap(lambda k: jax.random.split(k, 4))(rollout.key)
+        key_next, k_states, k_robot, k_human = (keys[:, i] for i in range(4))
+
+        # a step ends an episode by the time limit or by a true terminal; only the latter stops the bootstrap
+        terminal = traj["done"] & ~traj["time_limit"]
+        seed_major = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), traj)  # [S, T, B, ...]
+        flat = lambda x: x.reshape((x.shape[0], x.shape[1] * x.shape[2]) + x.shape[3:])  # [S, T·B, ...]
+        buffers, agents, metrics = {}, {}, {}
+        first_update = carry.epoch * cfg.updates_per_epoch
+        for agent, key in (("human", k_human), ("robot", k_robot)):
+            z = seed_major["z"] if agent == "human" else jnp.zeros(seed_major["z"].shape[:3] + (0,))
+            transitions = {"obs": seed_major["obs"][agent], "action": seed_major["action"][agent],
+                           "reward": seed_major["reward"], "next_obs": seed_major["next_obs"][agent],
+                           "terminal": jnp.swapaxes(terminal, 0, 1).astype(jnp.float32), "z": z}
+            buffers[agent] = jax.vmap(replay.add)(carry.extra[agent], jax.tree.map(flat, transitions))
+            agents[agent], m = self._updates(self.learners[agent], carry.agents[agent], buffers[agent], key,
+                                             first_update)
+            metrics.update({f"train/{agent}/{k}": v for k, v in m.items()})
+        agents, metrics, stopped = self._guard(carry, agents, metrics)
+        states = self._pick_states(k_states, seed_major["obs"]["human"])
+        rollout = rollout.replace(value_states=states, key=key_next)
+        metrics.update(self._episode_metrics(stats))
+        metrics["train/random_actions"] = jnp.broadcast_to(explore.astype(jnp.float32), (self.num_seeds,))
+        return TrainCarry(agents=agents, rollout=rollout, epoch=carry.epoch + 1, stopped=stopped,
+                          extra=buffers), metrics
+
+    def _updates(self, learner, state, buffer, key, first):
+        """cfg.updates_per_epoch updates of every seed (state and buffer leaves [S, ...]), numbered from
+        `first`; none while the buffers hold fewer than td3.update_after transitions. Metrics [S]."""
+        n, batch = self.cfg.updates_per_epoch, self.cfg.td3.batch_size
+
+        def one_seed(state, buffer, key, count):
+            k_batch, k_info, k_update = jax.random.split(key, 3)
+            return learner.update(state, replay.sample(buffer, k_batch, batch), replay.sample(buffer, k_info, batch),
+                                  k_update, count)
+
+        def body(state, i):
+            keys = jax.vmap(lambda k: jax.random.fold_in(k, i))(key)
+            return jax.vmap(one_seed, (0, 0, 0, None))(state, buffer, keys, first + i)
+
+        def run(state):
+            state, per_update = jax.lax.scan(body, state, jnp.arange(n))  # metrics [n, S]
+            out = {k: v.mean(0) for k, v in per_update.items() if not k.endswith("_step")}
+            for flag, names in _SOMETIMES.items():
+                if flag in per_update:
+                    steps = per_update[flag].sum(0)
+                    for k in names:
+                        out[k] = per_update[k].sum(0) / jnp.maximum(steps, 1.0)
+                    out[flag.replace("_step", "_steps")] = steps
+            out["updates"] = jnp.full((self.num_seeds,), float(n))
+            return state, out
+
+        def skip(state):
+            shapes = jax.eval_shape(run, state)[1]
+            return state, jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+
+        ready = buffer.size[0] >= self.cfg.td3.update_after  # the same for every seed
+        return jax.lax.cond(ready, run, skip, state)

@@ -1,0 +1,218 @@
+"""TD3 and LTD3: the pieces (target smoothing, delayed actor, replay ring, information weights, the
+posterior, the Q-based adversary) and whole runs on the probe task (learning, checkpoints, resume)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+import pytest
+from probe_env import ProbeEnv
+
+from mjx_assist.agents import replay
+from mjx_assist.agents.adversary import worst_candidates
+from mjx_assist.agents.td3 import TD3Learner, info_weights, smoothed_target_action
+from mjx_assist.config import TD3Config, TrainConfig
+from mjx_assist.training import make_trainer, train
+from mjx_assist.training.checkpoint import Checkpoints
+
+SMALL = TD3Config(hidden=(64, 64), posterior_hidden=(64, 64), batch_size=64, update_ratio=0.25, replay_size=2000,
+                  start_steps=320, update_after=160)
+
+
+def probe_cfg(tmp_path, name="run", method="td3-td3", td3=SMALL, **run):
+    run = {"num_envs": 16, "steps_per_env": 10, "num_seeds": 2, "total_steps": 16 * 10 * 30,
+           "checkpoint_every": 10, **run}
+    return TrainConfig.preset("fast", method=method, td3=td3, run_dir=str(tmp_path / name), **run)
+
+
+def batch_of(n, obs_dim=3, action_dim=2, latent_dim=0, seed=0):
+    k = jax.random.split(jax.random.PRNGKey(seed), 5)
+    return {"obs": jax.random.normal(k[0], (n, obs_dim)), "action": jax.random.uniform(k[1], (n, action_dim), minval=-1),
+            "reward": jax.random.normal(k[2], (n,)), "next_obs": jax.random.normal(k[3], (n, obs_dim)),
+            "terminal": jnp.zeros(n), "z": jax.random.uniform(k[4], (n, latent_dim), minval=-1)}
+
+
+# ----------------------------------------------------------------------------------------------- pieces
+def test_target_smoothing_noise_is_clipped_and_actions_stay_in_bounds():
+    a = jnp.zeros((20000, 2))
+    out = smoothed_target_action(a, jax.random.PRNGKey(0), noise=10.0, noise_clip=0.5)
+    # with a huge noise almost every draw hits the clip: the values pile up at ±0.5, none beyond
+    assert float(jnp.abs(out).max()) == pytest.approx(0.5)
+    assert float(jnp.mean(jnp.abs(out) == 0.5)) > 0.9
+    near_edge = smoothed_target_action(jnp.full((20000, 2), 0.9), jax.random.PRNGKey(1), noise=0.2, noise_clip=0.5)
+    assert float(near_edge.max()) <= 1.0 and float(near_edge.min()) >= 0.4 - 1e-6
+    assert float(jnp.mean(near_edge == 1.0)) > 0.2  # 0.9 + noise above 0.1 is clipped to the action limit
+    small = smoothed_target_action(a, jax.random.PRNGKey(2), noise=0.2, noise_clip=0.5)
+    assert float(jnp.std(small)) == pytest.approx(0.2, rel=0.05)  # an unclipped N(0, 0.2²) mostly
+
+
+def test_actor_and_targets_move_only_on_every_policy_delay_th_update():
+    learner = TD3Learner(3, 2, dataclasses.replace(SMALL, policy_delay=3))
+    state = learner.init(jax.random.PRNGKey(0))
+    update = jax.jit(learner.update)
+    batch = batch_of(64)
+    moved = []
+    for count in range(7):
+        new, m = update(state, batch, batch, jax.random.PRNGKey(count), count)
+        changed = lambda a, b: any(bool(jnp.any(x != y)) for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)))
+        assert changed(new.params["q"], state.params["q"])  # the critics learn at every update
+        moved.append((changed(new.params["pi"], state.params["pi"]), changed(new.target, state.target),
+                      float(m["pi_step"])))
+        state = new
+    assert moved == [(c % 3 == 0, c % 3 == 0, float(c % 3 == 0)) for c in range(7)]
+
+
+def test_polyak_targets_follow_the_online_networks():
+    learner = TD3Learner(3, 2, dataclasses.replace(SMALL, policy_delay=1, polyak=0.9))
+    state = learner.init(jax.random.PRNGKey(0))
+    new, _ = jax.jit(learner.update)(state, batch_of(64), batch_of(64), jax.random.PRNGKey(1), 0)
+    for t_old, p_new, t_new in zip(jax.tree.leaves(state.target), jax.tree.leaves({"pi": new.params["pi"], "q": new.params["q"]}),
+                                   jax.tree.leaves(new.target)):
+        np.testing.assert_allclose(t_new, 0.9 * t_old + 0.1 * p_new, rtol=1e-5, atol=1e-6)
+
+
+def test_replay_wraps_around_and_samples_only_what_it_holds():
+    buf = replay.empty({"x": jnp.zeros(()), "v": jnp.zeros(2)}, capacity=5)
+    buf = replay.add(buf, {"x": jnp.arange(3.0), "v": jnp.zeros((3, 2))})
+    assert int(buf.size) == 3 and int(buf.pos) == 3
+    drawn = replay.sample(buf, jax.random.PRNGKey(0), 500)["x"]
+    assert set(np.asarray(drawn).tolist()) == {0.0, 1.0, 2.0}  # never an empty slot
+    buf = replay.add(buf, {"x": jnp.arange(3.0, 7.0), "v": jnp.ones((4, 2))})
+    # 7 inserted into 5 slots: 5 and 6 overwrote the oldest, 0 and 1
+    np.testing.assert_array_equal(buf.data["x"], [5.0, 6.0, 2.0, 3.0, 4.0])
+    assert int(buf.size) == 5 and int(buf.pos) == 2
+    drawn = replay.sample(buf, jax.random.PRNGKey(1), 2000)["x"]
+    assert set(np.asarray(drawn).tolist()) == {2.0, 3.0, 4.0, 5.0, 6.0}
+    counts = np.bincount(np.asarray(drawn).astype(int))[2:]
+    assert counts.min() > 300  # uniform: about 400 each
+    with pytest.raises(ValueError, match="cannot insert 6"):
+        replay.add(buf, {"x": jnp.zeros(6), "v": jnp.zeros((6, 2))})
+
+
+def test_information_weights_normalise_then_clip():
+    np.testing.assert_allclose(info_weights(jnp.full(8, 3.0), 0.3), np.ones(8))  # equal values weigh 1
+    w = info_weights(jnp.array([0.0, 0.0, 0.0, 10.0]), 0.3)
+    # exp(Q - max) / mean = (~0, ~0, ~0, ~4): the best clipped to 1.3, the rest to 0.7
+    np.testing.assert_allclose(w, [0.7, 0.7, 0.7, 1.3], rtol=1e-4)
+    w = info_weights(jnp.log(jnp.array([1.0, 1.1, 0.9, 1.0])), 0.3)
+    np.testing.assert_allclose(w, [1.0, 1.1, 0.9, 1.0], rtol=1e-5)  # inside the clip: exp(Q) / mean exp(Q)
+
+
+def test_ltd3_posterior_recovers_z_on_a_synthetic_problem():
+    # Information steps alone (actor and posterior together) on states that carry no trace of z: only an
+    # actor whose action depends on z lets the posterior read z back from (s, a).
+    cfg = dataclasses.replace(SMALL, info_every=1, info_lr=1e-3, policy_delay=10**6)
+    learner = TD3Learner(3, 2, cfg, latent_dim=2)
+    state = learner.init(jax.random.PRNGKey(0))
+
+    @jax.jit
+    def info_only(state, key):
+        b = batch_of(256, latent_dim=2, seed=0)
+        b = {**b, "z": jax.random.uniform(key, (256, 2), minval=-1)}
+        part = {"pi": state.params["pi"], "info": state.params["info"]}
+        (_, m), grads = jax.value_and_grad(learner.info_loss, has_aux=True)(part, state.target["q"], b)
+        updates, opt = learner.opt["info"].update(grads, state.opt["info"], part)
+        part = optax.apply_updates(part, updates)
+        return state.replace(params={**state.params, **part}, opt={**state.opt, "info": opt}), m["info_mse"]
+
+    first = None
+    for i in range(1500):
+        state, mse = info_only(state, jax.random.PRNGKey(i))
+        first = float(mse) if first is None else first
+    assert first > 0.25  # about var(U(-1, 1)) = 1/3 at the start
+    assert float(mse) < 0.05
+    # and through the learner's own interface: z read back from the actor's actions
+    obs = jax.random.normal(jax.random.PRNGKey(7), (512, 3))
+    z = jax.random.uniform(jax.random.PRNGKey(8), (512, 2), minval=-1)
+    z_hat = learner.posterior(state.params, obs, learner.mean_action(state.params, obs, z))
+    assert float(jnp.mean((z_hat - z) ** 2)) < 0.06
+
+
+def test_q_based_adversary_takes_the_style_of_lowest_twin_minimum():
+    learner = TD3Learner(3, 2, SMALL, latent_dim=2)
+    params = learner.init(jax.random.PRNGKey(3)).params
+    states = jax.random.normal(jax.random.PRNGKey(4), (32, 3))
+    cands = jax.random.uniform(jax.random.PRNGKey(5), (1, 64, 2), minval=-1)
+    value_fn = lambda s, z: learner.value(params, s, z)
+    worst = worst_candidates(value_fn, states, cands)[0]
+    # by hand: each candidate's mean over the states of min(Q1, Q2) at the actor's own action
+    means = []
+    for z in cands[0]:
+        zz = jnp.broadcast_to(z, (32, 2))
+        q1, q2 = learner.q_net.apply(params["q"], states, learner.mean_action(params, states, zz), zz)
+        means.append(float(jnp.minimum(q1, q2).mean()))
+    np.testing.assert_allclose(worst, cands[0, int(np.argmin(means))])
+    assert np.ptp(means) > 0  # the candidates differ, so the argmin means something
+
+
+# ------------------------------------------------------------------------------------------- whole runs
+@pytest.fixture(scope="module")
+def learned(tmp_path_factory):
+    cfg = probe_cfg(tmp_path_factory.mktemp("td3"), total_steps=16 * 10 * 60)
+    out = train(cfg, env=ProbeEnv())
+    return cfg, out
+
+
+def test_td3_on_the_probe_task_approaches_its_optimum(learned):
+    cfg, out = learned
+    trainer = make_trainer(cfg, ProbeEnv())
+    like = {a: s.params for a, s in trainer.init(0).agents.items()}
+    params, _ = Checkpoints(cfg.run.run_dir).restore_policies(like)  # what eval.py reads
+    obs = jnp.stack([jnp.array([t / 10, 0.0, 0.0]) for t in range(10)])
+    for s in range(cfg.run.num_seeds):
+        p = jax.tree.map(lambda x, s=s: x[s], params)
+        robot = trainer.learners["robot"].distribution(p["robot"], obs, jnp.zeros((10, 0)))[0]
+        np.testing.assert_allclose(robot, 0.5, atol=0.12)  # the caregiver's reward peaks at 0.5
+    m = out["metrics"]
+    assert m["train/episode_return"] > -0.6  # random actions score about -12 per 10-step episode
+    assert m["train/robot/updates"] == cfg.updates_per_epoch and m["train/random_actions"] == 0
+
+
+def test_td3_resume_continues_exactly_buffers_included(tmp_path):
+    env = ProbeEnv()
+    cfg = probe_cfg(tmp_path, "full", method="td3-ltd3-adv", total_steps=16 * 10 * 6, checkpoint_every=2)
+    full = train(cfg, env=env)
+    cut = probe_cfg(tmp_path, "cut", method="td3-ltd3-adv", total_steps=16 * 10 * 3, checkpoint_every=2)
+    train(cut, env=env)  # 3 epochs: checkpoints at 2 and 3
+    resumed = train(cut.with_run(total_steps=16 * 10 * 6), env=env, resume=True)
+    assert resumed["epochs"] == full["epochs"] == 6
+    for k, v in full["metrics"].items():
+        if k.startswith("train/") and k != "train/stopped_seeds":
+            np.testing.assert_allclose(resumed["metrics"][k], v, rtol=1e-5, atol=1e-6, err_msg=k)
+    trainer = make_trainer(cfg, env)
+    like = trainer.init(0)
+    a, b = Checkpoints(full["run_dir"]).restore(like), Checkpoints(resumed["run_dir"]).restore(like)
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+    assert int(a.extra["human"].size[0]) == 16 * 10 * 6 and a.extra["human"].data["z"].shape[-1] == 2
+
+
+def test_the_first_epochs_act_at_random_and_updates_wait_for_the_buffer(tmp_path):
+    td3 = dataclasses.replace(SMALL, start_steps=2 * 160, update_after=3 * 160)
+    cfg = probe_cfg(tmp_path, td3=td3, total_steps=16 * 10 * 4, num_seeds=1)
+    trainer = make_trainer(cfg, ProbeEnv())
+    carry = trainer.init(0)
+    rows = []
+    for _ in range(4):
+        carry, m = trainer.run(carry, 1)
+        rows.append((float(m["train/random_actions"][0, 0]), float(m["train/robot/updates"][0, 0])))
+    n = cfg.updates_per_epoch
+    assert rows == [(1.0, 0.0), (1.0, 0.0), (0.0, n), (0.0, n)]
+
+
+def test_td3_presets_follow_spinning_up_and_the_paper():
+    paper = TrainConfig.preset("paper", method="td3-td3")
+    assert (paper.run.num_envs, paper.run.steps_per_env, paper.updates_per_epoch, paper.td3.batch_size) == (1, 50, 50, 100)
+    assert paper.run.total_steps == 2_000_000 and not paper.run.stagger_starts
+    assert TrainConfig.preset("paper", method="td3-ltd3-adv").run.total_steps == 6_000_000
+    fast = TrainConfig.preset("fast", method="td3-ltd3")
+    assert fast.steps_per_epoch == 8192 and fast.updates_per_epoch == 64 and fast.td3.batch_size == 1024
+    assert TrainConfig.preset("fast", method="td3-td3", total_steps=10).run.total_steps == 10
+    with pytest.raises(ValueError, match="td3.replay_size"):
+        TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(replay_size=100))
+    with pytest.raises(ValueError, match="td3.policy_delay must be an integer"):
+        TrainConfig(method="td3-td3", td3=TD3Config(policy_delay=0))
