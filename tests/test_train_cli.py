@@ -36,7 +36,7 @@ def start(script, *args):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def finish(proc, timeout=900):
+def finish(proc, timeout=1500):
     out, err = proc.communicate(timeout=timeout)
     assert proc.returncode == 0, err[-3000:]
     return out, err
@@ -49,8 +49,12 @@ def runs(tmp_path_factory):
     program compiles once: the later phases reuse the compilation cache."""
     base = tmp_path_factory.mktemp("cli")
     dirs = {m: base / m for m in METHODS}
-    for p in [start("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()]:
-        finish(p)
+    # the PPO methods, then the TD3 ones: six real-env compiles at once on a 2-core machine take too long each
+    for family in (False, True):
+        procs = [start("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d))
+                 for m, d in dirs.items() if METHODS[m].off_policy == family]
+        for p in procs:
+            finish(p)
     outputs = {}
     # ppo-lppo and ppo-lppo-adv evaluate with the same networks: one compile serves both
     phases = [

@@ -1,0 +1,113 @@
+"""Soak test: many random-action env steps, counting what must never happen in a healthy simulation.
+
+    python -m mjx_assist.studies.soak --robot all --steps 10000000 --batch 8192 --out docs/bench/soak.jsonl
+
+Per robot, a batch of envs steps under uniform random actions for both agents (auto-reset at the time
+limit) and every step counts, per env: non-finite values (positions, velocities, observations, reward),
+food particles outside the world (beyond the 6 m × 6 m floor or below it), and contacts that penetrate
+deeper than `--penetration` (default 1 cm; MuJoCo's soft contacts allow some millimetres). Prints one JSON
+line per robot; a healthy scene has zero of all three.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import jax
+import jax.numpy as jnp
+
+from mjx_assist.envs import ROBOTS, make_env
+from mjx_assist.envs.wrappers import BatchedAutoReset
+
+FLOOR_HALF_SIZE = 3.0  # the floor plane of assets/furniture.xml is 6 m × 6 m, at z = 0
+BELOW_FLOOR = -0.05  # a particle this far under the floor has fallen through it
+
+
+def faults(env, state, penetration: float = 0.01) -> dict:
+    """Per-env counts of one (batched) state's faults: {"nonfinite", "outside", "penetrating"} ([B]), and
+    the deepest contact penetration in metres ([B], ≥ 0)."""
+    d = state.data
+    values = [d.qpos, d.qvel, state.reward[:, None], *[state.obs[a] for a in sorted(state.obs)]]
+    nonfinite = sum(jnp.sum(~jnp.isfinite(v.reshape(v.shape[0], -1)), axis=1) for v in values)
+    food = jnp.stack([d.qpos[:, a:a + 3] for a in env.food_qadr], axis=1)  # [B, particles, 3]
+    outside = jnp.sum((jnp.abs(food[..., :2]) > FLOOR_HALF_SIZE).any(-1) | (food[..., 2] < BELOW_FLOOR), axis=1)
+    dist = d._impl.contact.dist  # [B, contacts]; pairs apart have positive distances
+    depth = jnp.maximum(-jnp.min(dist, axis=1), 0.0) if dist.shape[-1] else jnp.zeros(dist.shape[0])
+    return {"nonfinite": nonfinite, "outside": outside, "penetrating": jnp.sum(dist < -penetration, axis=1),
+            "max_penetration": depth}
+
+
+def make_soak(env, batch: int, chunk: int, penetration: float):
+    """soak(state, key) -> (state, totals): `chunk` random-action steps of the batch in one scan; totals
+    are the summed fault counts and the deepest penetration seen."""
+    wrapped = BatchedAutoReset(env)
+
+    def step(carry, key):
+        state, totals = carry
+        k_r, k_h = jax.random.split(key)
+        action = {"robot": jax.random.uniform(k_r, (batch, env.action_size["robot"]), minval=-1, maxval=1),
+                  "human": jax.random.uniform(k_h, (batch, env.action_size["human"]), minval=-1, maxval=1)}
+        state = wrapped.step(state, action)
+        f = faults(env, state, penetration)
+        totals = {k: totals[k] + jnp.sum(f[k]) for k in ("nonfinite", "outside", "penetrating")} | {
+            "max_penetration": jnp.maximum(totals["max_penetration"], jnp.max(f["max_penetration"]))}
+        return (state, totals), None
+
+    @jax.jit
+    def soak(state, key):
+        totals = {"nonfinite": jnp.int32(0), "outside": jnp.int32(0), "penetrating": jnp.int32(0),
+                  "max_penetration": jnp.float32(0)}
+        (state, totals), _ = jax.lax.scan(step, (state, totals), jax.random.split(key, chunk))
+        return state, totals
+
+    return wrapped, soak
+
+
+def run(robot: str, steps: int, batch: int, chunk: int, seed: int, penetration: float) -> dict:
+    env = make_env(robot)
+    wrapped, soak = make_soak(env, batch, chunk, penetration)
+    key = jax.random.PRNGKey(seed)
+    state = jax.jit(wrapped.reset)(jax.random.split(key, batch))
+    calls = max(1, -(-steps // (batch * chunk)))
+    totals = {"nonfinite": 0, "outside": 0, "penetrating": 0, "max_penetration": 0.0}
+    t0 = time.perf_counter()
+    for i in range(calls):
+        state, t = soak(state, jax.random.fold_in(key, i))
+        t = jax.device_get(t)
+        for k in ("nonfinite", "outside", "penetrating"):
+            totals[k] += int(t[k])
+        totals["max_penetration"] = max(totals["max_penetration"], float(t["max_penetration"]))
+    seconds = time.perf_counter() - t0
+    return {"robot": robot, "env_steps": calls * batch * chunk, "batch": batch, "seed": seed,
+            "penetration_bound_m": penetration, **totals, "seconds": seconds,
+            "device": jax.devices()[0].device_kind, "backend": jax.default_backend()}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--robot", nargs="+", default=["all"])
+    p.add_argument("--steps", type=int, default=10_000_000, help="env steps per robot (rounded up to whole chunks)")
+    p.add_argument("--batch", type=int, default=8192)
+    p.add_argument("--chunk", type=int, default=100, help="steps per jitted call")
+    p.add_argument("--penetration", type=float, default=0.01, help="contact depth counted as a fault, in m")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", help="append JSON lines here")
+    args = p.parse_args(argv)
+    robots = list(ROBOTS) if args.robot == ["all"] else args.robot
+    for r in robots:
+        if r not in ROBOTS:
+            p.error(f"unknown robot {r!r}; valid: {', '.join(ROBOTS)}")
+    if min(args.steps, args.batch, args.chunk) < 1 or args.penetration <= 0:
+        p.error("--steps, --batch and --chunk must be at least 1 and --penetration positive")
+    for robot in robots:
+        line = json.dumps(run(robot, args.steps, args.batch, args.chunk, args.seed, args.penetration))
+        print(line, flush=True)
+        if args.out:
+            with open(args.out, "a") as f:
+                f.write(line + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,56 @@
+"""The soak's fault counts: zero over a whole random-action episode on every robot (the CPU version of
+`python -m mjx_assist.studies.soak`), and each fault detected where one is planted."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from conftest import BATCH
+
+from mjx_assist.envs import EPISODE_STEPS
+from mjx_assist.studies.soak import faults
+
+
+def random_episode(c, seed):
+    """The batch's states after each step of one whole episode under uniform random actions."""
+    state = c.start(seed)
+    key = jax.random.PRNGKey(seed)
+    for t in range(EPISODE_STEPS):
+        k_r, k_h = jax.random.split(jax.random.fold_in(key, t))
+        state = c.step(state, {"robot": jax.random.uniform(k_r, (BATCH, 7), minval=-1, maxval=1),
+                               "human": jax.random.uniform(k_h, (BATCH, 4), minval=-1, maxval=1)})
+        yield state
+
+
+def test_a_random_action_episode_has_no_faults(robot_env):
+    check = jax.jit(lambda s: faults(robot_env.env, s))
+    totals = {"nonfinite": 0, "outside": 0, "penetrating": 0}
+    deepest = 0.0
+    for state in random_episode(robot_env, seed=3):
+        f = jax.device_get(check(state))
+        for k in totals:
+            totals[k] += int(np.sum(f[k]))
+        deepest = max(deepest, float(np.max(f["max_penetration"])))
+    assert totals == {"nonfinite": 0, "outside": 0, "penetrating": 0}
+    assert deepest < 0.01
+
+
+def test_planted_faults_are_counted(jaco):
+    state = jaco.start(0)
+    env = jaco.env
+    clean = faults(env, state)
+    assert int(clean["nonfinite"].sum()) == 0 and int(clean["outside"].sum()) == 0
+    d = state.data
+    qpos = d.qpos.at[0, env.food_qadr[2] + 2].set(-1.0)  # env 0: one particle under the floor
+    qpos = qpos.at[1, env.food_qadr[0]].set(4.0)  # env 1: one beyond the floor's edge
+    qvel = d.qvel.at[1, 0].set(jnp.nan)
+    contact = d._impl.contact
+    dist = contact.dist.at[0, 0].set(-0.05)  # env 0: a contact 5 cm deep
+    d = d.replace(qpos=qpos, qvel=qvel, _impl=d._impl.replace(contact=contact.replace(dist=dist)))
+    f = jax.device_get(faults(env, state.replace(data=d)))
+    np.testing.assert_array_equal(f["outside"], [1, 1])
+    np.testing.assert_array_equal(f["nonfinite"], [0, 1])
+    np.testing.assert_array_equal(f["penetrating"], [1, 0])
+    assert f["max_penetration"][0] == pytest.approx(0.05)
