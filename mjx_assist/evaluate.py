@@ -33,8 +33,10 @@ class LoadedRun:
         if not self.dir.is_dir():
             raise ckpt_lib.CheckpointError(f"no run directory {run_dir}")
         self.cfg = ckpt_lib.read_config(self.dir)
-        # a shared env serves only a run that observes as it does (the checkpoint holds both agents' inputs)
-        if env is None or (env.robot, env.robot_angles) != (self.cfg.env.robot, self.cfg.env.robot_angles):
+        # a shared env serves only a run that observes as it does (the checkpoint holds both agents' inputs);
+        # an env that names no robot (the tests' probe task) is the caller's choice
+        wanted = (self.cfg.env.robot, self.cfg.env.robot_angles)
+        if env is None or (getattr(env, "robot", wanted[0]), getattr(env, "robot_angles", wanted[1])) != wanted:
             env = make_env(self.cfg.env.robot, human=self.cfg.env.human, robot_angles=self.cfg.env.robot_angles)
         self.env = env
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
@@ -60,12 +62,14 @@ class LoadedRun:
         return self.cfg.run.num_seeds
 
 
-def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = True):
+def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = True, extra_sums=None):
     """fn(params_robot, params_human, key, z_fixed, record=False) -> (per-episode sums, the states of
     episode 0 at every step if record, else None).
 
-    Each episode draws the receiver's style z ~ U(−1, 1)^d at its start, unless z_fixed ([d], not NaN)
-    is given. Sums: return, each reward term, counts, task success (at the end). The 200 steps run as a
+    Each episode draws the receiver's style z ~ U(−1, 1)^d at its start, unless z_fixed ([d], or one row
+    per episode [num_episodes, d]; not NaN) is given. Sums: return, each reward term, counts, task success
+    (at the end), and the episode sums of `extra_sums(state, action) -> {name: [num_episodes, ...]}` if
+    given (the state after each step, the action that led to it). The env's episode_steps (200) run as a
     host loop over the jitted batched env step, the same program the benchmarks and tests compile, so an
     evaluation compiles little of its own (the persistent compilation cache holds the env step)."""
     reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
@@ -87,16 +91,21 @@ def make_episodes(env, robot, human, num_episodes: int, deterministic: bool = Tr
         z = uniform_latents(key_z, (num_episodes, human.latent_dim))
         if human.latent_dim:
             z = jnp.where(jnp.isnan(z_fixed).any(), z, jnp.broadcast_to(z_fixed, z.shape))
-        rewards, metrics, frames = [], [], []
-        for t in range(EPISODE_STEPS):
-            state = step(state, act(params_r, params_h, state.obs, z, jax.random.fold_in(key_act, t)))
+        rewards, metrics, extras, frames = [], [], [], []
+        for t in range(getattr(env, "episode_steps", EPISODE_STEPS)):
+            action = act(params_r, params_h, state.obs, z, jax.random.fold_in(key_act, t))
+            state = step(state, action)
             rewards.append(state.reward)
             metrics.append(state.metrics)
+            if extra_sums is not None:
+                extras.append(extra_sums(state, action))
             if record:
                 frames.append(jax.tree.map(lambda x: x[0], state))
         metrics = jax.tree.map(lambda *x: jnp.stack(x), *metrics)
         sums = {"return": jnp.stack(rewards).sum(0),
                 **{k: metrics[k].sum(0) for k in EPISODE_TERMS if k in metrics}}
+        if extras:
+            sums.update(jax.tree.map(lambda *x: jnp.stack(x).sum(0), *extras))
         sums["task_success"] = state.info["task_success"]
         return sums, frames if record else None
 
