@@ -1,0 +1,72 @@
+"""python -m mjx_assist.protocol: train what is missing, evaluate the cross-play matrix, write the table.
+
+    python -m mjx_assist.protocol --robots jaco --steps 6000000           # 3 methods x 5 seeds + 5 partners
+    python -m mjx_assist.protocol --robots jaco pr2 --figures              # also the corner-style videos
+    python -m mjx_assist.protocol --dry-run                                # only say what it would do
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def parse(argv=None):
+    from mjx_assist.protocol.api import METHODS, ROBOTS, TrainConfig
+    from mjx_assist.protocol.spec import ProtocolSpec
+
+    p = argparse.ArgumentParser(prog="python -m mjx_assist.protocol", description=__doc__.splitlines()[0])
+    p.add_argument("--robots", nargs="+", default=list(ROBOTS), help=f"caregiver robots ({', '.join(ROBOTS)})")
+    p.add_argument("--methods", nargs="+", default=list(METHODS), help=f"methods ({', '.join(METHODS)})")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per method, vmapped in one run (default 5)")
+    p.add_argument("--seed", type=int, default=0, help="base seed of the methods' runs")
+    p.add_argument("--partner-method", default="ppo-ppo",
+                   help="method of the separately trained test partners (the paper's: td3-td3, once it exists)")
+    p.add_argument("--partners", type=int, default=5, help="seeds of the partner population (default 5)")
+    p.add_argument("--partner-seed", type=int, default=1000, help="base seed of the partners (not --seed)")
+    p.add_argument("--steps", type=int, default=6_000_000, help="env steps per seed of each method's run")
+    p.add_argument("--partner-steps", type=int, help="env steps per seed of the partners (default --steps)")
+    p.add_argument("--preset", default="fast", help="training preset: fast or paper")
+    p.add_argument("--devices", type=int, help="devices to shard each run's envs over (0: all)")
+    p.add_argument("--run-root", default="runs", help="where the runs are trained and looked for (default runs)")
+    p.add_argument("--out", help="output dir (default RUN_ROOT/protocol)")
+    p.add_argument("--episodes", type=int, default=10, help="deterministic episodes per pairing (default 10)")
+    p.add_argument("--eval-seed", type=int, default=0, help="seed of the evaluation episodes")
+    p.add_argument("--z-grid", type=int, default=9, help="points per latent dimension of the z audit (default 9)")
+    p.add_argument("--figures", action="store_true", help="also render stills and an MP4 of the corner styles")
+    p.add_argument("--dry-run", action="store_true", help="print the plan and stop")
+    args = p.parse_args(argv)
+    try:
+        spec = ProtocolSpec(robots=tuple(args.robots), methods=tuple(args.methods), seeds=args.seeds, seed=args.seed,
+                            partner_method=args.partner_method, partners=args.partners, partner_seed=args.partner_seed,
+                            steps=args.steps, partner_steps=args.partner_steps, run_root=args.run_root,
+                            out_dir=args.out, episodes=args.episodes, eval_seed=args.eval_seed, z_grid=args.z_grid)
+        base = TrainConfig.preset(args.preset)
+        if args.devices is not None:
+            base = base.with_run(devices=args.devices)
+    except ValueError as e:
+        p.error(str(e))
+    return p, spec, base, args
+
+
+def main(argv=None):
+    p, spec, base, args = parse(argv)
+    from mjx_assist.protocol.api import CheckpointError, make_env
+    from mjx_assist.protocol.pipeline import run_protocol
+    from mjx_assist.protocol.plan import describe, plan_runs
+
+    try:
+        if args.dry_run:
+            print(describe(plan_runs(spec, base)))
+            return
+        result = run_protocol(spec, base, lambda robot: make_env(robot, human=base.env.human,
+                                                                  robot_angles=base.env.robot_angles),
+                              figures_on=args.figures)
+    except (ValueError, CheckpointError) as e:
+        p.error(str(e).splitlines()[0] if str(e) else type(e).__name__)
+    for name, path in result["outputs"].items():
+        print(f"{name}: {path}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,36 @@
+"""The parts of mjx_assist that the protocol uses, imported in this one place: when a module moves (the
+checkpoint store, the renderer), only this file changes."""
+
+from __future__ import annotations
+
+from mjx_assist import ROBOTS, make_env
+from mjx_assist.agents.methods import METHODS, Method
+from mjx_assist.checkpoint import CheckpointError, Checkpoints, read_config
+from mjx_assist.config import EnvConfig, TrainConfig
+from mjx_assist.evaluate import LoadedRun, make_episodes
+from mjx_assist.training import train
+
+
+def latest_epoch(run_dir) -> int | None:
+    """Epoch of the newest complete checkpoint of a run dir, None if it has none."""
+    store = Checkpoints(run_dir)
+    try:
+        return store.latest_step()
+    finally:
+        store.close()
+
+
+def state_renderer(env, width: int, height: int):
+    from mjx_assist.render import StateRenderer  # needs a GL context: only with --figures
+
+    return StateRenderer(env, width, height)
+
+
+def write_video(frames, path, fps: int = 10):
+    from mjx_assist.render import write_video as write
+
+    write(frames, path, fps=fps)
+
+
+__all__ = ["METHODS", "ROBOTS", "CheckpointError", "EnvConfig", "LoadedRun", "Method", "TrainConfig",
+           "latest_epoch", "make_env", "make_episodes", "read_config", "state_renderer", "train", "write_video"]

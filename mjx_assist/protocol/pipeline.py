@@ -1,0 +1,133 @@
+"""`run_protocol(spec, base, env_factory)`: train what is missing, evaluate what is not cached, write the
+outputs. Every stage can be interrupted: finished runs and evaluations are reused by the next call."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from mjx_assist.protocol import audit as audit_lib
+from mjx_assist.protocol import diversity as diversity_lib
+from mjx_assist.protocol import figures, report
+from mjx_assist.protocol.api import LoadedRun, TrainConfig, train
+from mjx_assist.protocol.crossplay import Population, crossplay_matrix
+from mjx_assist.protocol.episodes import Episodes, ResultCache
+from mjx_assist.protocol.files import write_json, write_text
+from mjx_assist.protocol.plan import CAREGIVER, PARTNER, PlannedRun, describe, plan_runs, set_aside
+from mjx_assist.protocol.spec import ProtocolSpec
+
+PAPER_PARTNERS = "td3-td3"
+
+
+def _stderr(message: str):
+    print(message, file=sys.stderr, flush=True)
+
+
+def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[str], object], *,
+                 train_fn=train, figures_on: bool = False, renderer=None, log=_stderr, on_evaluated=None) -> dict:
+    """Train, evaluate and report; returns {"outputs": {name: path}, "plan": [...], "evaluated": n, "reused": n,
+    "table": the table's dict}.
+
+    base: the config every run derives from (preset, network and PPO settings); its method, robot, seeds,
+    steps and run dir are the protocol's. env_factory(robot): the env for that robot's runs (the tests' probe
+    env, or the feeding env). train_fn: `train` (tests count its calls). renderer: with figures_on, a
+    callable state -> RGB frame used instead of the MuJoCo renderer (tests). log(str): progress lines.
+    on_evaluated(path): called after each new evaluation is stored."""
+    plan = plan_runs(spec, base)
+    log(describe(plan))
+    out = spec.out
+    pairings = sum(len(spec.methods) * spec.seeds * (len(spec.methods) * spec.seeds + spec.partners)
+                   for _ in spec.robots)
+    log(f"protocol: evaluations: {pairings} caregiver-receiver pairings x {spec.episodes} episodes, a {spec.z_grid}^d "
+        f"z grid and the corner styles per latent caregiver seed; cached under {out / 'evals'}")
+    envs = {}
+    env = lambda robot: envs.setdefault(robot, env_factory(robot))
+    _train_missing(plan, env, train_fn, log)
+
+    cache = ResultCache(out, on_evaluated)
+    episodes = Episodes()
+    outputs, matrices, audits, diversity = {}, {}, {}, {}
+    for robot in spec.robots:
+        runs = {r.method: LoadedRun(r.dir, env=env(robot)) for r in plan if r.robot == robot and r.role == CAREGIVER}
+        partner_run = next(r for r in plan if r.robot == robot and r.role == PARTNER)
+        pop = Population(robot, runs, LoadedRun(partner_run.dir, env=env(robot)), spec.partner_label)
+        t0 = time.perf_counter()
+        matrices[robot] = crossplay_matrix(pop, episodes, cache, spec.episodes, spec.eval_seed)
+        log(f"protocol: {robot}: cross-play matrix {np.shape(matrices[robot]['mean'])} in "
+            f"{time.perf_counter() - t0:.0f} s")
+        path = out / f"crossplay_{robot}.png"
+        figures.crossplay_heatmap(matrices[robot], path)
+        outputs[f"crossplay_{robot}.png"] = path
+
+        latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0}
+        audits[robot] = {"runs": {m: audit_lib.audit_run(episodes, cache, run, spec.z_grid, spec.episodes,
+                                                         spec.eval_seed) for m, run in latent.items()}}
+        audits[robot]["comparisons"] = audit_lib.compare(audits[robot]["runs"])
+        for m, a in audits[robot]["runs"].items():
+            if len(a["worst"]["z"]) == 2:
+                path = out / f"zaudit_{robot}_{m}.png"
+                figures.audit_heatmap(a, robot, path)
+                outputs[path.name] = path
+        diversity[robot] = {m: diversity_lib.diversity_run(episodes, cache, run, spec.z_corner, spec.episodes,
+                                                           spec.eval_seed) for m, run in latent.items()}
+        if figures_on:
+            for m, run in latent.items():
+                styles = diversity_lib.corners(spec.z_corner, run.learners["human"].latent_dim)
+                mp4, png = out / "figures" / f"corners_{robot}_{m}.mp4", out / "figures" / f"corners_{robot}_{m}.png"
+                figures.corner_figures(run, 0, styles, spec.eval_seed, robot, mp4, png, renderer=renderer)
+                outputs[mp4.name], outputs[png.name] = mp4, png
+                log(f"protocol: wrote {mp4} and {png}")
+    log(f"protocol: {cache.computed} evaluations computed, {cache.reused} reused from {cache.dir}")
+
+    partner = {"label": spec.partner_label, "method": spec.partner_method, "seeds": spec.partners,
+               "seed": spec.partner_seed, "steps": spec.partner_steps or spec.steps, "paper_method": PAPER_PARTNERS}
+    runs_info = [_run_info(r) for r in plan]
+    table = report.build_table(matrices, spec.methods, partner, runs_info, spec.bootstrap_reps, spec.eval_seed)
+    table["diversity"] = {r: {m: {k: d[k] for k in ("behaviour", "diversity", "diversity_std", "within", "per_seed")}
+                              for m, d in per.items()} for r, per in diversity.items()}
+    table["audit"] = {r: {"worst": {m: {"z": a["worst"]["z"], "return": a["worst"]["return"],
+                                        "worst_case": a["worst_case"]} for m, a in au["runs"].items()},
+                          "comparisons": au["comparisons"]} for r, au in audits.items()}
+    files = {
+        "plan.json": {"partners": spec.partner_label, "runs": [{**info, "status_at_start": r.status}
+                                                               for info, r in zip(runs_info, plan)]},
+        "table.json": table,
+        "crossplay.json": {"partners": spec.partner_label, "matrices": matrices},
+        "audit.json": {"partners": spec.partner_label, "robots": audits},
+        "diversity.json": {"partners": spec.partner_label, "robots": diversity},
+    }
+    for name, obj in files.items():
+        write_json(out / name, obj)
+        outputs[name] = out / name
+    write_text(out / "table.md", report.markdown(table, diversity, audits))
+    outputs["table.md"] = out / "table.md"
+    log(f"protocol: wrote {out / 'table.md'} ({spec.partner_label})")
+    return {"outputs": outputs, "plan": runs_info, "evaluated": cache.computed, "reused": cache.reused,
+            "table": table}
+
+
+def _train_missing(plan: list[PlannedRun], env, train_fn, log):
+    todo = [r for r in plan if r.status != "done"]
+    for k, r in enumerate(todo, 1):
+        if r.stale:
+            log(f"protocol: {r.dir} has no checkpoint; moved it to {set_aside(r.dir)}")
+        log(f"protocol: training {k}/{len(todo)}: {r.dir.name} ({r.status}, {r.steps_left:,} env steps)")
+        t0 = time.perf_counter()
+        last = [t0]
+
+        def progress(steps, metrics, r=r, last=last):
+            if time.perf_counter() - last[0] > 30:  # a line every half minute at most
+                last[0] = time.perf_counter()
+                log(f"  {r.dir.name}: {steps:,}/{r.cfg.num_epochs * r.cfg.steps_per_epoch:,} steps per seed, "
+                    f"return {metrics.get('train/episode_return', float('nan')):.2f}")
+
+        train_fn(r.cfg, env=env(r.robot), progress_fn=progress, resume=r.status == "resume")
+        log(f"protocol: trained {r.dir.name} in {time.perf_counter() - t0:.0f} s")
+
+
+def _run_info(r: PlannedRun) -> dict:
+    return {"role": r.role, "robot": r.robot, "method": r.method, "seed": r.cfg.run.seed, "seeds": r.cfg.run.num_seeds,
+            "env_steps": r.cfg.num_epochs * r.cfg.steps_per_epoch, "dir": str(r.dir)}

@@ -1,0 +1,79 @@
+"""What a protocol run asks for: robots, methods, seeds, the partner population, budgets, evaluation."""
+
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass
+
+from mjx_assist.protocol.api import METHODS, ROBOTS
+
+
+@dataclass(frozen=True)
+class ProtocolSpec:
+    robots: tuple[str, ...] = tuple(ROBOTS)
+    """Caregiver robots; each gets its own runs and its own partner population."""
+    methods: tuple[str, ...] = tuple(METHODS)
+    """Methods whose caregivers are evaluated (keys of mjx_assist.agents.methods.METHODS)."""
+    seeds: int = 5
+    """Seeds per method, trained together in one run (RunConfig.num_seeds)."""
+    seed: int = 0
+    """Base seed of the methods' runs."""
+    partner_method: str = "ppo-ppo"
+    """Method of the separately trained population whose receivers form the test column. The paper's is
+    td3-td3; until TD3 exists the default is ppo-ppo, and every output names it."""
+    partners: int = 5
+    """Seeds of the partner population."""
+    partner_seed: int = 1000
+    """Base seed of the partner population: seed i draws fold_in(PRNGKey(partner_seed), i), so a base seed
+    other than `seed` gives seeds disjoint from the caregivers' runs."""
+    steps: int = 6_000_000
+    """Env steps per seed of each method's run."""
+    partner_steps: int | None = None
+    """Env steps per seed of the partner population (None: `steps`; the paper stops TD3-TD3 at 2 M)."""
+    run_root: str = "runs"
+    """Where the training runs live (and are looked for, to reuse)."""
+    out_dir: str | None = None
+    """Where the protocol's outputs go (None: RUN_ROOT/protocol)."""
+    episodes: int = 10
+    """Deterministic episodes (mean actions) per caregiver-receiver pairing."""
+    eval_seed: int = 0
+    """Seed of the evaluation episodes' start states and styles."""
+    z_grid: int = 9
+    """Points per latent dimension of the worst-case-z audit's grid over [-1, 1]^d."""
+    z_corner: float = 0.9
+    """The diversity measure's and the figures' styles: the corners (±z_corner, ..., ±z_corner)."""
+    bootstrap_reps: int = 50_000
+    """Resamples of the stratified bootstrap (rliable's default)."""
+
+    def __post_init__(self):
+        for name, values, valid in (("robot", self.robots, ROBOTS), ("method", self.methods, METHODS),
+                                    ("partner method", (self.partner_method,), METHODS)):
+            for v in values:
+                _check(v in valid, f"unknown {name} {v!r}; valid: {', '.join(valid)}")
+            _check(len(set(values)) == len(values), f"a {name} is named twice: {', '.join(values)}")
+        _check(len(self.robots) > 0 and len(self.methods) > 0, "name at least one robot and one method")
+        for name, value in (("seeds", self.seeds), ("partners", self.partners), ("steps", self.steps),
+                            ("episodes", self.episodes), ("bootstrap reps", self.bootstrap_reps),
+                            ("partner steps", self.partner_steps or 1)):
+            _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
+        _check(self.z_grid >= 2, f"the z grid needs at least 2 points per dimension, got {self.z_grid}")
+        _check(0 < self.z_corner <= 1, f"the corner style must be in (0, 1], got {self.z_corner}")
+        # equal base seeds would give the partners the very seeds (keys) of the caregivers' runs
+        _check(self.partner_seed != self.seed,
+               f"the partner population needs its own base seed (got {self.partner_seed} for both)")
+        for name, path in (("run root", self.run_root), ("output dir", self.out_dir)):
+            _check(path is None or not pathlib.Path(path).exists() or pathlib.Path(path).is_dir(),
+                   f"the {name} {path} is not a directory")
+
+    @property
+    def out(self) -> pathlib.Path:
+        return pathlib.Path(self.out_dir) if self.out_dir else pathlib.Path(self.run_root) / "protocol"
+
+    @property
+    def partner_label(self) -> str:
+        return f"partners: {self.partner_method}"
+
+
+def _check(ok, message):
+    if not ok:
+        raise ValueError(message)
