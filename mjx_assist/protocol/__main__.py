@@ -53,11 +53,12 @@ def main(argv=None):
     p, spec, base, args = parse(argv)
     from mjx_assist.protocol.api import CheckpointError, make_env
     from mjx_assist.protocol.pipeline import run_protocol
-    from mjx_assist.protocol.plan import describe, plan_runs
+    from mjx_assist.protocol.plan import describe, describe_evaluations, plan_runs
 
     try:
         if args.dry_run:
             print(describe(plan_runs(spec, base)))
+            print(describe_evaluations(spec))
             return
         result = run_protocol(spec, base, lambda robot: make_env(robot, human=base.env.human,
                                                                   robot_angles=base.env.robot_angles),

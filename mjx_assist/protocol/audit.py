@@ -41,10 +41,11 @@ def audit_run(episodes: Episodes, cache: ResultCache, run, points: int, num_epis
     grid = z_grid(points, run.learners["human"].latent_dim)
     values = []
     for i in range(run.num_seeds):
-        key = {"kind": "zgrid", "run": checkpoint_id(run), "seed": i, "points": points, "episodes": num_episodes,
+        key = {"kind": "zgrid", "run": checkpoint_id(run, i), "points": points, "episodes": num_episodes,
                "eval_seed": eval_seed, "deterministic": True}
         result = cache.get(key, lambda i=i: {"return": grid_returns(episodes, run, i, run, i, grid, num_episodes,
-                                                                    episode_key(eval_seed, i))})
+                                                                    episode_key(eval_seed, i))},
+                           about={"run": str(run.dir)})
         values.append(result["return"])
     values = np.asarray(values, np.float64)
     surface = values.mean(0)

@@ -38,15 +38,14 @@ def episode_key(eval_seed: int, caregiver_seed: int):
 def pairing(episodes: Episodes, cache: ResultCache, caregiver: LoadedRun, i: int, receiver: LoadedRun, j: int,
             num_episodes: int, eval_seed: int) -> dict:
     """{"return": [E], "task_success": [E]} of caregiver seed i with receiver seed j (cached)."""
-    key = {"kind": "pairing", "caregiver": checkpoint_id(caregiver), "caregiver_seed": i,
-           "receiver": checkpoint_id(receiver), "receiver_seed": j, "episodes": num_episodes,
-           "eval_seed": eval_seed, "deterministic": True}
+    key = {"kind": "pairing", "caregiver": checkpoint_id(caregiver, i), "receiver": checkpoint_id(receiver, j),
+           "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
 
     def compute():
         sums = episodes(caregiver, i, receiver, j, episode_key(eval_seed, i), num_episodes)
         return {"return": sums["return"], "task_success": sums["task_success"]}
 
-    return cache.get(key, compute)
+    return cache.get(key, compute, about={"caregiver_run": str(caregiver.dir), "receiver_run": str(receiver.dir)})
 
 
 def crossplay_matrix(pop: Population, episodes: Episodes, cache: ResultCache, num_episodes: int,

@@ -80,10 +80,10 @@ def diversity_run(episodes: Episodes, cache: ResultCache, run, corner: float, nu
     name, extra = behaviour_fn(run.env)
     per_seed = []
     for i in range(run.num_seeds):
-        key = {"kind": "diversity", "run": checkpoint_id(run), "seed": i, "corner": corner, "behaviour": name,
+        key = {"kind": "diversity", "run": checkpoint_id(run, i), "corner": corner, "behaviour": name,
                "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
         per_seed.append(cache.get(key, lambda i=i: spread(corner_behaviours(
-            episodes, run, i, styles, num_episodes, episode_key(eval_seed, i), extra))))
+            episodes, run, i, styles, num_episodes, episode_key(eval_seed, i), extra)), about={"run": str(run.dir)}))
     d = np.array([s["diversity"] for s in per_seed])
     w = np.array([s["within"] for s in per_seed])
     return {"method": run.cfg.method, "behaviour": name, "corners": styles, "episodes_per_corner": num_episodes,

@@ -54,12 +54,18 @@ def _networks(run: LoadedRun, agent: str):
     return learner, run.cfg.ppo, latent, run.env.obs_size[agent], run.env.action_size[agent]
 
 
-def checkpoint_id(run: LoadedRun) -> dict:
-    """What identifies the policies a result came from: the run's name, its config (less where it lives and
-    how it was sharded) and the checkpoint's epoch."""
+def checkpoint_id(run: LoadedRun, seed: int) -> dict:
+    """What identifies the policies of one seed of a run: a hash of their parameters, with the run's
+    config (less where it lives and how it was sharded) and checkpoint epoch for the reader. A run that is
+    moved or renamed keeps its results; one trained anew differently does not."""
     cfg = run.cfg.with_run(run_dir="", devices=1, keep_checkpoints=1)
-    return {"run": run.dir.name, "config": hashlib.sha1(cfg.to_json().encode()).hexdigest()[:16],
-            "epoch": int(run.meta["epoch"]), "env_steps": int(run.meta["env_steps"])}
+    digest = hashlib.sha1()
+    for agent in sorted(run.params):
+        for leaf in jax.tree.leaves(seed_params(run, agent, seed)):
+            digest.update(np.ascontiguousarray(np.asarray(leaf)).tobytes())
+    return {"params": digest.hexdigest()[:20], "config": hashlib.sha1(cfg.to_json().encode()).hexdigest()[:16],
+            "method": run.cfg.method, "seed": seed, "epoch": int(run.meta["epoch"]),
+            "env_steps": int(run.meta["env_steps"])}
 
 
 class ResultCache:
@@ -76,8 +82,9 @@ class ResultCache:
         text = json.dumps(jsonable(key), sort_keys=True)
         return self.dir / f"{key['kind']}-{hashlib.sha1(text.encode()).hexdigest()[:20]}.json"
 
-    def get(self, key: dict, compute) -> dict:
-        """The cached result of `key`, or compute() -> JSON-able dict, stored before it is returned."""
+    def get(self, key: dict, compute, about: dict | None = None) -> dict:
+        """The cached result of `key`, or compute() -> JSON-able dict, stored (with `about`, provenance that
+        is not part of the key) before it is returned."""
         path = self.path(key)
         if path.is_file():
             try:
@@ -88,7 +95,7 @@ class ResultCache:
                 self.reused += 1
                 return stored["result"]
         result = jsonable(compute())
-        write_json(path, {"key": key, "result": result})
+        write_json(path, {"key": key, "about": about or {}, "result": result})
         self.computed += 1
         if self.on_evaluated is not None:
             self.on_evaluated(path)

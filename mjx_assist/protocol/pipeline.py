@@ -16,7 +16,15 @@ from mjx_assist.protocol.api import LoadedRun, TrainConfig, train
 from mjx_assist.protocol.crossplay import Population, crossplay_matrix
 from mjx_assist.protocol.episodes import Episodes, ResultCache
 from mjx_assist.protocol.files import write_json, write_text
-from mjx_assist.protocol.plan import CAREGIVER, PARTNER, PlannedRun, describe, plan_runs, set_aside
+from mjx_assist.protocol.plan import (
+    CAREGIVER,
+    PARTNER,
+    PlannedRun,
+    describe,
+    describe_evaluations,
+    plan_runs,
+    set_aside,
+)
 from mjx_assist.protocol.spec import ProtocolSpec
 
 PAPER_PARTNERS = "td3-td3"
@@ -39,10 +47,7 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
     plan = plan_runs(spec, base)
     log(describe(plan))
     out = spec.out
-    pairings = sum(len(spec.methods) * spec.seeds * (len(spec.methods) * spec.seeds + spec.partners)
-                   for _ in spec.robots)
-    log(f"protocol: evaluations: {pairings} caregiver-receiver pairings x {spec.episodes} episodes, a {spec.z_grid}^d "
-        f"z grid and the corner styles per latent caregiver seed; cached under {out / 'evals'}")
+    log(describe_evaluations(spec))
     envs = {}
     env = lambda robot: envs.setdefault(robot, env_factory(robot))
     _train_missing(plan, env, train_fn, log)

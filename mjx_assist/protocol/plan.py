@@ -173,3 +173,10 @@ def describe(plan: list[PlannedRun]) -> str:
         left += " (its dir has no checkpoint: moved aside first)" if r.stale else ""
         lines.append(f"  {r.status:6s} {r.role:9s} {r.dir}{left}")
     return "\n".join(lines)
+
+
+def describe_evaluations(spec: ProtocolSpec) -> str:
+    per_robot = len(spec.methods) * spec.seeds * (len(spec.methods) * spec.seeds + spec.partners)
+    return (f"protocol: evaluations: {per_robot * len(spec.robots)} caregiver-receiver pairings x {spec.episodes} "
+            f"episodes, and per seed of each latent method a {spec.z_grid}^d z grid and the corner styles x "
+            f"{spec.episodes} episodes; cached under {spec.out / 'evals'}")

@@ -1,0 +1,443 @@
+"""The cross-play protocol (mjx_assist.protocol) on the probe task: outputs, resuming, the statistics on data
+with known answers, the z audit and the diversity measure on receivers whose behaviour is set by hand, and
+the command line's one-line errors."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import types
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+import scipy.stats
+from flax import struct
+from probe_env import LENGTH, ProbeEnv
+
+from mjx_assist.checkpoint import Checkpoints, read_config, write_config
+from mjx_assist.config import TrainConfig
+from mjx_assist.evaluate import LoadedRun, make_episodes
+from mjx_assist.protocol import ProtocolSpec, audit, diversity, run_protocol, stats
+from mjx_assist.protocol import __main__ as cli
+from mjx_assist.protocol.episodes import Episodes, ResultCache
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EPOCHS = 4
+BASE = TrainConfig.preset("fast", num_envs=8, steps_per_env=10, log_every=2, checkpoint_every=2)
+STEPS = 8 * 10 * EPOCHS
+EPISODES = 3
+LATENT = ("ppo-lppo", "ppo-lppo-adv")
+
+
+def spec_for(root, **kw):
+    kw = {"robots": ("jaco",), "seeds": 2, "partners": 2, "steps": STEPS, "run_root": str(root),
+          "episodes": EPISODES, "z_grid": 3, "bootstrap_reps": 2000, **kw}
+    return ProtocolSpec(**kw)
+
+
+class Trainer:
+    """train() that records what it was asked to do; `stop_first` interrupts the first run after its first
+    checkpoint, like Ctrl-C."""
+
+    def __init__(self, stop_first=False):
+        self.calls, self.stop_first = [], stop_first
+
+    def __call__(self, cfg, env=None, progress_fn=None, resume=False):
+        from mjx_assist.training import train
+
+        self.calls.append((os.path.basename(cfg.run.run_dir), resume))
+        if self.stop_first and len(self.calls) == 1:
+            def progress_fn(steps, metrics):
+                raise Interrupt
+        return train(cfg, env=env, progress_fn=progress_fn, resume=resume)
+
+
+class Interrupt(Exception):
+    pass
+
+
+def protocol(spec, trainer=None, **kw):
+    logs, evaluated = [], []
+    result = run_protocol(spec, BASE, lambda robot: ProbeEnv(), train_fn=trainer or Trainer(), log=logs.append,
+                          on_evaluated=kw.pop("on_evaluated", evaluated.append), **kw)
+    return types.SimpleNamespace(result=result, logs="\n".join(logs), evaluated=evaluated)
+
+
+@pytest.fixture(scope="module")
+def first(tmp_path_factory):
+    root = tmp_path_factory.mktemp("protocol")
+    trainer = Trainer()
+    out = protocol(spec_for(root), trainer)
+    out.root, out.trainer, out.out = root, trainer, root / "protocol"
+    return out
+
+
+def read(path):
+    return json.loads(path.read_text())
+
+
+def run_dir(root, method, seed=0, n=2):
+    return root / f"jaco-{method}-s{seed}x{n}-{STEPS}"
+
+
+# ------------------------------------------------------------------------------------------------ end to end
+def test_trains_each_method_and_a_disjoint_partner_population(first):
+    names = [name for name, _ in first.trainer.calls]
+    assert names == [run_dir(first.root, m).name for m in ("ppo-ppo", *LATENT)] + [
+        run_dir(first.root, "ppo-ppo", 1000).name]
+    assert not any(resume for _, resume in first.trainer.calls)
+    partner = read_config(run_dir(first.root, "ppo-ppo", 1000))
+    assert (partner.method, partner.run.seed, partner.run.num_seeds) == ("ppo-ppo", 1000, 2)
+    # said up front: 4 runs x 2 seeds x 4 epochs x 80 steps
+    assert "4 runs: 4 to train, 0 to resume, 0 reused; 2,560 env steps to do" in first.logs
+    assert "48 caregiver-receiver pairings x 3 episodes" in first.logs
+
+
+def test_matrix_cells_are_the_pairings_they_name(first):
+    """Cells checked against episodes run here through evaluate.make_episodes: row = caregiver seed, column
+    = receiver seed, the training column on each method's diagonal, the test column over the partners."""
+    m = read(first.out / "crossplay.json")["matrices"]["jaco"]
+    assert m["partners"] == "partners: ppo-ppo"
+    assert m["rows"] == [[meth, i] for meth in ("ppo-ppo", *LATENT) for i in range(2)]
+    assert m["cols"] == m["rows"] + [["partners: ppo-ppo", j] for j in range(2)]
+    returns = np.array(m["returns"])
+    assert returns.shape == (6, 8, EPISODES)
+    env = ProbeEnv()
+    care = LoadedRun(run_dir(first.root, "ppo-lppo-adv"), env=env)
+    partner = LoadedRun(run_dir(first.root, "ppo-ppo", 1000), env=env)
+    seed = lambda tree, s: jax.tree.map(lambda x: x[s], tree)
+
+    def episodes(receiver, i, j):
+        fn = make_episodes(env, care.learners["robot"], receiver.learners["human"], EPISODES)
+        d = receiver.learners["human"].latent_dim
+        key = jax.random.fold_in(jax.random.PRNGKey(0), i)  # the documented key of caregiver seed i
+        sums, _ = fn(seed(care.params["robot"], i), seed(receiver.params["human"], j), key, jnp.full((d,), jnp.nan))
+        return np.asarray(sums["return"])
+
+    own = episodes(care, 1, 1)
+    with_partner = episodes(partner, 1, 0)
+    np.testing.assert_allclose(returns[5, 5], own, rtol=1e-5)
+    np.testing.assert_allclose(returns[5, 6], with_partner, rtol=1e-5)
+    assert not np.allclose(own, with_partner)  # the receiver matters
+
+    table = read(first.out / "table.json")
+    cell = next(c for c in table["cells"] if c["method"] == "ppo-lppo-adv")
+    assert cell["train"]["seeds"][1] == pytest.approx(own.mean(), rel=1e-5)
+    assert cell["test"]["seeds"][1] == pytest.approx(returns[5, 6:].mean(), rel=1e-5)
+    assert cell["train"]["mean"] == pytest.approx(np.mean([returns[4, 4].mean(), own.mean()]), rel=1e-5)
+
+
+def test_table_statistics_come_from_the_matrix(first):
+    table = read(first.out / "table.json")
+    m = read(first.out / "crossplay.json")["matrices"]["jaco"]
+    mean = np.array(m["returns"]).mean(-1)
+    assert table["partners"] == "partners: ppo-ppo"
+    by = {c["method"]: c for c in table["cells"]}
+    train = {meth: mean[[2 * k, 2 * k + 1], [2 * k, 2 * k + 1]] for k, meth in enumerate(("ppo-ppo", *LATENT))}
+    test = {meth: mean[[2 * k, 2 * k + 1], 6:].mean(1) for k, meth in enumerate(("ppo-ppo", *LATENT))}
+    for meth, cell in by.items():
+        assert cell["train"]["std"] == pytest.approx(np.std(train[meth], ddof=1), rel=1e-5)
+        assert cell["train_vs_test"]["p"] == pytest.approx(scipy.stats.ttest_ind(train[meth], test[meth]).pvalue)
+        ci = table["iqm"][meth]["test"]["all_robots"]
+        assert ci["ci"][0] <= ci["iqm"] <= ci["ci"][1]
+        assert ci["iqm"] == pytest.approx(test[meth].mean(), rel=1e-5)  # the IQM of two values is their mean
+    assert "vs_baseline" not in by["ppo-ppo"]
+    assert by["ppo-lppo"]["vs_baseline"]["method"] == "ppo-ppo"
+    assert by["ppo-lppo"]["vs_baseline"]["test"]["p"] == pytest.approx(
+        scipy.stats.ttest_ind(test["ppo-lppo"], test["ppo-ppo"]).pvalue)
+    md = (first.out / "table.md").read_text()
+    assert "**partners: ppo-ppo**" in md and "| ppo-lppo-adv | " in md
+    value = by["ppo-ppo"]["train"]
+    assert f"{value['mean']:.1f} ± {value['std']:.1f}" in md.split("| ppo-ppo | ")[1].splitlines()[0]
+
+
+def test_audit_diversity_and_figure_files(first):
+    a = read(first.out / "audit.json")
+    assert a["partners"] == "partners: ppo-ppo"
+    runs = a["robots"]["jaco"]["runs"]
+    assert sorted(runs) == sorted(LATENT)
+    values = np.array(runs["ppo-lppo-adv"]["values"])
+    assert values.shape == (2, 9)
+    grid = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=2)), np.float32)  # the last axis fastest
+    np.testing.assert_array_equal(runs["ppo-lppo-adv"]["grid"], grid)
+    # seed 1's row, played here through evaluate.make_episodes: each z of the grid for 3 episodes, in one batch
+    # of the documented key of caregiver seed 1
+    care = LoadedRun(run_dir(first.root, "ppo-lppo-adv"), env=ProbeEnv())
+    fn = make_episodes(care.env, care.learners["robot"], care.learners["human"], 9 * EPISODES)
+    seed1 = lambda tree: jax.tree.map(lambda x: x[1], tree)
+    sums, _ = fn(seed1(care.params["robot"]), seed1(care.params["human"]),
+                 jax.random.fold_in(jax.random.PRNGKey(0), 1), jnp.asarray(np.repeat(grid, EPISODES, axis=0)))
+    np.testing.assert_allclose(values[1], np.asarray(sums["return"]).reshape(9, EPISODES).mean(1), rtol=1e-5)
+    assert np.ptp(values[1]) > 0.1  # the style matters to this receiver
+    worst = runs["ppo-lppo-adv"]["worst_per_seed"][1]
+    assert worst["return"] == pytest.approx(values[1].min()) and worst["z"] == grid[values[1].argmin()].tolist()
+    comparison = a["robots"]["jaco"]["comparisons"][0]
+    assert (comparison["adversarial"], comparison["uniform"]) == ("ppo-lppo-adv", "ppo-lppo")
+    table = read(first.out / "table.json")
+    assert set(table["diversity"]["jaco"]) == set(LATENT)
+    assert all(d["diversity"] > 0 and math.isfinite(d["within"]) for d in table["diversity"]["jaco"].values())
+    for name in ("crossplay_jaco.png", "zaudit_jaco_ppo-lppo.png", "zaudit_jaco_ppo-lppo-adv.png"):
+        import matplotlib.image
+
+        img = matplotlib.image.imread(first.out / name)
+        assert img.ndim == 3 and img.shape[0] > 200 and img[..., :3].std() > 0.05, name  # a picture, not blank
+    assert not list(first.out.rglob(".*tmp*"))  # no temporary file left behind
+
+
+# --------------------------------------------------------------------------------------------------- resuming
+def test_a_second_call_trains_and_evaluates_nothing(first):
+    evals = sorted((first.out / "evals").glob("*.json"))
+    assert len(evals) == len(first.evaluated) == 48 + 2 * 2 + 2 * 2  # pairings, z grids, corner styles
+    mtimes = [p.stat().st_mtime_ns for p in evals]
+    trainer = Trainer()
+    again = protocol(spec_for(first.root), trainer)
+    assert trainer.calls == [] and again.evaluated == []
+    assert "4 runs: 0 to train, 0 to resume, 4 reused; 0 env steps to do" in again.logs
+    assert [p.stat().st_mtime_ns for p in evals] == mtimes
+    assert json.dumps(again.result["table"]["cells"]) == json.dumps(read(first.out / "table.json")["cells"])
+
+
+def test_an_interrupted_evaluation_resumes_where_it_stopped(first, tmp_path):
+    # an output dir that misses 8 evaluations; the protocol is interrupted after computing 3 of them
+    shutil.copytree(first.out, tmp_path / "out")
+    missing = sorted((tmp_path / "out" / "evals").glob("*.json"))[::7][:8]
+    for path in missing:
+        path.unlink()
+    spec = spec_for(first.root, out_dir=str(tmp_path / "out"))
+    done = []
+
+    def stop_after_three(path):
+        done.append(path)
+        if len(done) == 3:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        protocol(spec, on_evaluated=stop_after_three)
+    trainer = Trainer()
+    rest = protocol(spec, trainer)
+    assert trainer.calls == []
+    assert len(rest.evaluated) == 5 and set(done + rest.evaluated) == set(missing)
+    # the same numbers as the uninterrupted protocol (same seeds, same episodes)
+    assert read(tmp_path / "out" / "table.json")["cells"] == read(first.out / "table.json")["cells"]
+
+
+def test_an_interrupted_training_resumes_and_dirs_are_reused(tmp_path):
+    spec = spec_for(tmp_path, methods=("ppo-ppo",))
+    with pytest.raises(Interrupt):
+        protocol(spec, Trainer(stop_first=True))
+    own, partner = run_dir(tmp_path, "ppo-ppo"), run_dir(tmp_path, "ppo-ppo", 1000)
+    assert Checkpoints(own).latest_step() == 2
+    # a run dir that train() left without a checkpoint is moved aside, never overwritten
+    write_config(partner, read_config(own).with_run(seed=1000, run_dir=str(partner)))
+    trainer = Trainer()
+    out = protocol(spec, trainer)
+    assert trainer.calls == [(own.name, True), (partner.name, False)]
+    assert "2 runs: 1 to train, 1 to resume, 0 reused" in out.logs
+    assert (tmp_path / (partner.name + ".no-checkpoint") / "config.json").is_file()
+    assert Checkpoints(own).latest_step() == Checkpoints(partner).latest_step() == EPOCHS
+    # a finished run under another name with the same config is found and reused
+    os.replace(partner, tmp_path / "my-partners")
+    trainer = Trainer()
+    out = protocol(spec, trainer)
+    assert trainer.calls == [] and out.evaluated == []  # same checkpoints: the cached results serve
+    assert "my-partners" in out.logs
+
+
+def test_figures_flag_writes_corner_videos_and_stills(first, tmp_path):
+    import imageio.v2 as imageio
+
+    def renderer(state):  # a stand-in for StateRenderer: the frame's shade is the step
+        return np.full((24, 32, 3), int(state.info["step"]) * 20, np.uint8)
+
+    out = protocol(spec_for(first.root), figures_on=True, renderer=renderer)
+    assert out.evaluated == []
+    for m in LATENT:
+        mp4 = first.out / "figures" / f"corners_jaco_{m}.mp4"
+        frames = imageio.mimread(mp4)
+        assert len(frames) == LENGTH and frames[0].shape[:2] == (48, 64)  # 2 x 2 panels of 24 x 32
+        assert abs(float(frames[-1].mean()) - 200) < 8 and abs(float(frames[0].mean()) - 20) < 8
+        assert (first.out / "figures" / f"corners_jaco_{m}.png").stat().st_size > 5000
+
+
+# ---------------------------------------------------------------------------------------------------- stats
+def test_ttest_known_answers():
+    same = stats.ttest([1.0, 2.0, 3.0, 4.0], [1.0, 2.0, 3.0, 4.0])
+    assert same["p"] == pytest.approx(1.0) and not same["significant"]
+    # [1, 2, 3] vs [4, 5, 6]: pooled variance 1, t = -3 / sqrt(2/3) = -3.674 with 4 dof, p = 0.0213
+    apart = stats.ttest([1.0, 2.0, 3.0], [4.0, 5.0, 6.0])
+    assert apart["t"] == pytest.approx(-3.6742, abs=1e-4) and apart["p"] == pytest.approx(0.02131, abs=1e-4)
+    assert apart["significant"]
+    assert stats.ttest([100.0, 101.0, 99.0], [0.0, 1.0, -1.0])["p"] < 1e-4
+    assert stats.ttest([5.0, 5.0], [5.0, 5.0])["p"] == 1.0  # no spread, no difference
+    assert stats.ttest([5.0, 5.0], [6.0, 6.0])["significant"]
+    assert math.isnan(stats.ttest([1.0], [2.0, 3.0])["p"])
+
+
+def test_iqm_known_values():
+    assert stats.iqm(np.arange(1.0, 9.0)) == pytest.approx(4.5)  # mean of 3, 4, 5, 6
+    assert stats.iqm([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 1000.0]) == pytest.approx(4.5)  # an outlier is cut
+    assert stats.iqm(np.array([[1.0, 5.0], [2.0, 6.0], [3.0, 7.0], [4.0, 8.0]])) == pytest.approx(4.5)  # pooled
+
+
+def test_bootstrap_interval_covers_the_true_iqm_and_narrows_with_more_runs():
+    rng = np.random.default_rng(0)
+    widths = {}
+    for runs in (10, 200):
+        cover, width = [], []
+        for _ in range(30):
+            scores = rng.normal(5.0, 1.0, (runs, 3))  # a symmetric distribution: its IQM is its mean, 5
+            ci = stats.iqm_ci(scores, reps=1000, seed=int(rng.integers(1 << 30)))["ci"]
+            cover.append(ci[0] <= 5.0 <= ci[1])
+            width.append(ci[1] - ci[0])
+        assert np.mean(cover) >= 0.8, (runs, np.mean(cover))
+        widths[runs] = np.mean(width)
+    assert widths[200] < 0.4 * widths[10]  # about sqrt(10 / 200) = 0.22
+    # stratified: each task keeps its number of runs, so two constant tasks give a constant IQM
+    scores = np.stack([np.zeros(6), np.full(6, 100.0)], axis=1)
+    ci = stats.iqm_ci(scores, reps=2000)
+    assert ci["iqm"] == 50.0 and ci["ci"] == [50.0, 50.0]
+
+
+# ------------------------------------------------------------------------------------ z audit and diversity
+class Caregiver:
+    """A caregiver that always acts 0.5: the probe's distance term is then 0."""
+
+    latent_dim = 0
+
+    def distribution(self, params, obs, z):
+        return jnp.full((obs.shape[0], 2), 0.5) + 0 * params["unused"], jnp.zeros((obs.shape[0], 2))
+
+
+class Receiver:
+    """A receiver whose mean action is w (z - c): the probe charges 0.05 |a|^2 per step, so an episode's
+    return is -0.5 w^2 |z - c|^2, worst at the z farthest from c."""
+
+    latent_dim = 2
+
+    def distribution(self, params, obs, z):
+        mean = params["w"] * (z - params["c"])
+        return mean, jnp.zeros_like(mean)
+
+
+def fake_run(tmp_path, method, w, c):
+    """An object with LoadedRun's interface whose policies are Caregiver and Receiver (one entry per seed)."""
+    cfg = TrainConfig.preset("fast", method=method, num_seeds=len(w), run_dir=str(tmp_path / method))
+    return types.SimpleNamespace(
+        cfg=cfg, dir=tmp_path / method, meta={"epoch": 1, "env_steps": 1}, env=ProbeEnv(), num_seeds=len(w),
+        learners={"robot": Caregiver(), "human": Receiver()},
+        params={"robot": {"unused": jnp.zeros(len(w))},
+                "human": {"w": jnp.asarray(w, jnp.float32), "c": jnp.asarray(c, jnp.float32)}})
+
+
+def test_z_audit_finds_the_known_worst_style(tmp_path):
+    c = np.array([[0.25, -0.5], [-0.5, 0.25]])
+    uniform = fake_run(tmp_path, "ppo-lppo", [2.0, 2.0], c)
+    cache, episodes = ResultCache(tmp_path / "out"), Episodes()
+    result = audit.audit_run(episodes, cache, uniform, points=9, num_episodes=2, eval_seed=0)
+    grid = np.array(result["grid"])
+    assert grid.shape == (81, 2) and grid.min() == -1.0 and grid.max() == 1.0
+    expected = -0.05 * 2.0 ** 2 * ((grid[None] - c[:, None]) ** 2).sum(-1) * LENGTH  # [seeds, G]
+    np.testing.assert_allclose(result["values"], expected, rtol=1e-5, atol=1e-5)
+    assert [w["z"] for w in result["worst_per_seed"]] == [[-1.0, 1.0], [1.0, -1.0]]
+    assert result["worst"]["z"] == [1.0, 1.0]  # farthest from the seeds' mean c, (-0.125, -0.125)
+    assert result["worst"]["return"] == pytest.approx(-2.0 * (0.75 ** 2 + 1.5 ** 2), rel=1e-5)  # both seeds
+    # a flatter receiver (w = 1) has a higher worst case: the adversarial method "raised" it
+    adversarial = fake_run(tmp_path, "ppo-lppo-adv", [1.0, 1.0], c)
+    flat = audit.audit_run(episodes, cache, adversarial, points=9, num_episodes=2, eval_seed=0)
+    (comparison,) = audit.compare({"ppo-lppo": result, "ppo-lppo-adv": flat})
+    assert comparison["raised"] and comparison["ttest"]["significant"]
+    (comparison,) = audit.compare({"ppo-lppo": flat, "ppo-lppo-adv": result})
+    assert not comparison["raised"]
+
+
+def test_diversity_of_a_known_receiver(tmp_path):
+    # mean action w z: the corners (±0.9)^2 give actions on a square of side 1.8 w; no start-state effect
+    w = 0.5
+    run = fake_run(tmp_path, "ppo-lppo", [w, 0.0], np.zeros((2, 2)))
+    result = diversity.diversity_run(Episodes(), ResultCache(tmp_path / "out"), run, 0.9, 3, 0)
+    side = 1.8 * w
+    assert result["per_seed"][0]["diversity"] == pytest.approx((4 * side + 2 * side * math.sqrt(2)) / 6, rel=1e-5)
+    assert result["per_seed"][0]["within"] == pytest.approx(0.0, abs=1e-6)
+    assert result["per_seed"][1]["diversity"] == pytest.approx(0.0, abs=1e-6)  # a receiver blind to z
+
+
+@struct.dataclass
+class Data:
+    qpos: jax.Array
+
+
+@struct.dataclass
+class State:
+    data: Data
+    info: dict
+    metrics: dict
+
+
+def test_head_pose_at_the_first_food_arrival():
+    """Episode 0 eats its first particle at step 2 (two more at step 3): its pose of step 2 counts. Episode 1
+    eats nothing: its pose of the last step counts."""
+    env = types.SimpleNamespace(h_qadr=np.array([1, 2]), episode_steps=3)
+    extra = diversity.head_at_arrival(env)
+    eaten_total, eaten = [[0, 0], [1, 0], [3, 0]], [[0, 0], [1, 0], [2, 0]]
+    total = 0
+    for t in range(3):
+        qpos = jnp.array([[0.0, 10 * t + 1, 10 * t + 2], [0.0, -10 * t - 1, -10 * t - 2]])
+        state = State(Data(qpos), {"eaten_total": jnp.array(eaten_total[t]), "step": jnp.full(2, t + 1)},
+                      {"eaten": jnp.array(eaten[t], jnp.float32)})
+        total = total + np.asarray(extra(state, None)["behaviour"])
+    np.testing.assert_allclose(total, [[11.0, 12.0], [-21.0, -22.0]])
+
+
+# -------------------------------------------------------------------------------------------- bad arguments
+@pytest.mark.parametrize("args, message", [
+    (["--robots", "kuka"], "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
+    (["--methods", "ppo-ppo", "sac-sac"], "unknown method 'sac-sac'"),
+    (["--partner-method", "td3-td3"], "unknown partner method 'td3-td3'"),
+    (["--seeds", "0"], "seeds must be an integer of at least 1, got 0"),
+    (["--partners", "0"], "partners must be an integer of at least 1, got 0"),
+    (["--partner-seed", "3", "--seed", "3"], "the partner population needs its own base seed"),
+    (["--episodes", "0"], "episodes must be an integer of at least 1"),
+])
+def test_bad_arguments_give_one_line_errors(args, message, capsys, tmp_path):
+    with pytest.raises(SystemExit) as e:
+        cli.main([*args, "--run-root", str(tmp_path), "--dry-run"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert message in err[-1] and err[-1].startswith("python -m mjx_assist.protocol: error: ")
+
+
+def test_a_run_root_that_is_a_file_or_holds_another_run(tmp_path, capsys):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(SystemExit):
+        cli.main(["--run-root", str(tmp_path / "file"), "--dry-run"])
+    assert "the run root " + str(tmp_path / "file") + " is not a directory" in capsys.readouterr().err
+    # the run's own directory holds a run of another config: never reused, never overwritten
+    other = TrainConfig.preset("fast", method="ppo-ppo", num_envs=64, num_seeds=5)
+    write_config(tmp_path / "jaco-ppo-ppo-s0x5-6000000", other)
+    with pytest.raises(SystemExit):
+        cli.main(["--robots", "jaco", "--methods", "ppo-ppo", "--run-root", str(tmp_path), "--dry-run"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "holds a different run (run.num_envs: 64 there, 2048 wanted" in err
+
+
+def test_dry_run_says_what_it_would_do(tmp_path, capsys):
+    cli.main(["--robots", "jaco", "pr2", "--run-root", str(tmp_path), "--dry-run"])
+    out = capsys.readouterr().out
+    assert "8 runs: 8 to train, 0 to resume, 0 reused; 241,664,000 env steps to do" in out  # 8 x 5 x 118 x 51,200
+    assert "jaco-ppo-ppo-s1000x5-6000000" in out and "600 caregiver-receiver pairings x 10 episodes" in out
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_the_command_line_entry_point(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "mjx_assist.protocol", "--seeds", "0", "--run-root", str(tmp_path)],
+                       cwd=ROOT, env=dict(os.environ, PYTHONPATH=ROOT), capture_output=True, text=True, timeout=300,
+                       check=False)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines()[-1].endswith("seeds must be an integer of at least 1, got 0")
