@@ -65,6 +65,10 @@ def main(argv=None):
                               figures_on=args.figures)
     except (ValueError, CheckpointError) as e:
         p.error(str(e).splitlines()[0] if str(e) else type(e).__name__)
+    except KeyboardInterrupt:
+        print("protocol: interrupted; the same command continues from the finished runs and evaluations",
+              file=sys.stderr)
+        return 130
     for name, path in result["outputs"].items():
         print(f"{name}: {path}")
 

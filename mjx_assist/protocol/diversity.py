@@ -12,6 +12,7 @@ spread that start states alone cause (a diversity well above it is behaviour tha
 from __future__ import annotations
 
 import itertools
+import weakref
 
 import jax
 import jax.numpy as jnp
@@ -51,11 +52,17 @@ def mean_receiver_action(env):
     return extra
 
 
+_BEHAVIOUR = weakref.WeakKeyDictionary()  # env -> (name, fn): one function per env, so one compiled evaluation
+
+
 def behaviour_fn(env):
     """(name, extra_sums) of the behaviour vector for this env (see the module's docstring)."""
-    if hasattr(env, "h_qadr"):
-        return "head joint angles at the first food arrival (rad)", head_at_arrival(env)
-    return "receiver's mean action over the episode", mean_receiver_action(env)
+    if env not in _BEHAVIOUR:
+        if hasattr(env, "h_qadr"):
+            _BEHAVIOUR[env] = "head joint angles at the first food arrival (rad)", head_at_arrival(env)
+        else:
+            _BEHAVIOUR[env] = "receiver's mean action over the episode", mean_receiver_action(env)
+    return _BEHAVIOUR[env]
 
 
 def spread(behaviours) -> dict:

@@ -49,7 +49,12 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
     out = spec.out
     log(describe_evaluations(spec))
     envs = {}
-    env = lambda robot: envs.setdefault(robot, env_factory(robot))
+
+    def env(robot):  # one env per robot, shared by its runs (building a feeding env takes seconds)
+        if robot not in envs:
+            envs[robot] = env_factory(robot)
+        return envs[robot]
+
     _train_missing(plan, env, train_fn, log)
 
     cache = ResultCache(out, on_evaluated)

@@ -54,7 +54,7 @@ class ProtocolSpec:
         _check(len(self.robots) > 0 and len(self.methods) > 0, "name at least one robot and one method")
         for name, value in (("seeds", self.seeds), ("partners", self.partners), ("steps", self.steps),
                             ("episodes", self.episodes), ("bootstrap reps", self.bootstrap_reps),
-                            ("partner steps", self.partner_steps or 1)):
+                            *([("partner steps", self.partner_steps)] if self.partner_steps is not None else [])):
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
         _check(self.z_grid >= 2, f"the z grid needs at least 2 points per dimension, got {self.z_grid}")
         _check(0 < self.z_corner <= 1, f"the corner style must be in (0, 1], got {self.z_corner}")
