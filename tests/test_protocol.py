@@ -159,8 +159,9 @@ def test_table_statistics_come_from_the_matrix(first):
 
 
 def test_audit_diversity_and_figure_files(first):
+    for name in ("audit.json", "diversity.json", "plan.json", "crossplay.json", "table.json"):
+        assert read(first.out / name)["partners"] == "partners: ppo-ppo", name  # every output names them
     a = read(first.out / "audit.json")
-    assert a["partners"] == "partners: ppo-ppo"
     runs = a["robots"]["jaco"]["runs"]
     assert sorted(runs) == sorted(LATENT)
     values = np.array(runs["ppo-lppo-adv"]["values"])
@@ -404,6 +405,7 @@ def test_head_pose_at_the_first_food_arrival():
     (["--partners", "0"], "partners must be an integer of at least 1, got 0"),
     (["--partner-seed", "3", "--seed", "3"], "the partner population needs its own base seed"),
     (["--episodes", "0"], "episodes must be an integer of at least 1"),
+    (["--partner-steps", "0"], "partner steps must be an integer of at least 1, got 0"),
 ])
 def test_bad_arguments_give_one_line_errors(args, message, capsys, tmp_path):
     with pytest.raises(SystemExit) as e:

@@ -61,37 +61,51 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
     episodes = Episodes()
     outputs, matrices, audits, diversity = {}, {}, {}, {}
     for robot in spec.robots:
-        runs = {r.method: LoadedRun(r.dir, env=env(robot)) for r in plan if r.robot == robot and r.role == CAREGIVER}
-        partner_run = next(r for r in plan if r.robot == robot and r.role == PARTNER)
-        pop = Population(robot, runs, LoadedRun(partner_run.dir, env=env(robot)), spec.partner_label)
-        t0 = time.perf_counter()
-        matrices[robot] = crossplay_matrix(pop, episodes, cache, spec.episodes, spec.eval_seed)
-        log(f"protocol: {robot}: cross-play matrix {np.shape(matrices[robot]['mean'])} in "
-            f"{time.perf_counter() - t0:.0f} s")
-        path = out / f"crossplay_{robot}.png"
-        figures.crossplay_heatmap(matrices[robot], path)
-        outputs[f"crossplay_{robot}.png"] = path
-
-        latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0}
-        audits[robot] = {"runs": {m: audit_lib.audit_run(episodes, cache, run, spec.z_grid, spec.episodes,
-                                                         spec.eval_seed) for m, run in latent.items()}}
-        audits[robot]["comparisons"] = audit_lib.compare(audits[robot]["runs"])
-        for m, a in audits[robot]["runs"].items():
-            if len(a["worst"]["z"]) == 2:
-                path = out / f"zaudit_{robot}_{m}.png"
-                figures.audit_heatmap(a, robot, path)
-                outputs[path.name] = path
-        diversity[robot] = {m: diversity_lib.diversity_run(episodes, cache, run, spec.z_corner, spec.episodes,
-                                                           spec.eval_seed) for m, run in latent.items()}
-        if figures_on:
-            for m, run in latent.items():
-                styles = diversity_lib.corners(spec.z_corner, run.learners["human"].latent_dim)
-                mp4, png = out / "figures" / f"corners_{robot}_{m}.mp4", out / "figures" / f"corners_{robot}_{m}.png"
-                figures.corner_figures(run, 0, styles, spec.eval_seed, robot, mp4, png, renderer=renderer)
-                outputs[mp4.name], outputs[png.name] = mp4, png
-                log(f"protocol: wrote {mp4} and {png}")
+        matrices[robot], audits[robot], diversity[robot], files = _evaluate_robot(
+            spec, robot, plan, env(robot), episodes, cache, figures_on, renderer, log)
+        outputs.update(files)
     log(f"protocol: {cache.computed} evaluations computed, {cache.reused} reused from {cache.dir}")
+    table = _write_tables(spec, plan, matrices, audits, diversity, outputs)
+    log(f"protocol: wrote {out / 'table.md'} ({spec.partner_label})")
+    return {"outputs": outputs, "plan": table["runs"], "evaluated": cache.computed, "reused": cache.reused,
+            "table": table}
 
+
+def _evaluate_robot(spec, robot, plan, env, episodes, cache, figures_on, renderer, log):
+    """The cross-play matrix, the z audit and the diversity of one robot's runs, and their figures."""
+    out, outputs = spec.out, {}
+    runs = {r.method: LoadedRun(r.dir, env=env) for r in plan if r.robot == robot and r.role == CAREGIVER}
+    partner_run = next(r for r in plan if r.robot == robot and r.role == PARTNER)
+    pop = Population(robot, runs, LoadedRun(partner_run.dir, env=env), spec.partner_label)
+    t0 = time.perf_counter()
+    matrix = crossplay_matrix(pop, episodes, cache, spec.episodes, spec.eval_seed)
+    log(f"protocol: {robot}: cross-play matrix {np.shape(matrix['mean'])} in {time.perf_counter() - t0:.0f} s")
+    outputs[f"crossplay_{robot}.png"] = out / f"crossplay_{robot}.png"
+    figures.crossplay_heatmap(matrix, outputs[f"crossplay_{robot}.png"])
+
+    latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0}
+    audit = {"runs": {m: audit_lib.audit_run(episodes, cache, run, spec.z_grid, spec.episodes, spec.eval_seed)
+                      for m, run in latent.items()}}
+    audit["comparisons"] = audit_lib.compare(audit["runs"])
+    for m, a in audit["runs"].items():
+        if len(a["worst"]["z"]) == 2:  # a heatmap needs two dimensions
+            outputs[f"zaudit_{robot}_{m}.png"] = out / f"zaudit_{robot}_{m}.png"
+            figures.audit_heatmap(a, robot, outputs[f"zaudit_{robot}_{m}.png"])
+    diversity = {m: diversity_lib.diversity_run(episodes, cache, run, spec.z_corner, spec.episodes, spec.eval_seed)
+                 for m, run in latent.items()}
+    if figures_on:
+        for m, run in latent.items():
+            styles = diversity_lib.corners(spec.z_corner, run.learners["human"].latent_dim)
+            mp4, png = out / "figures" / f"corners_{robot}_{m}.mp4", out / "figures" / f"corners_{robot}_{m}.png"
+            figures.corner_figures(run, 0, styles, spec.eval_seed, robot, mp4, png, renderer=renderer)
+            outputs[mp4.name], outputs[png.name] = mp4, png
+            log(f"protocol: wrote {mp4} and {png}")
+    return matrix, audit, diversity, outputs
+
+
+def _write_tables(spec, plan, matrices, audits, diversity, outputs) -> dict:
+    """table.json / table.md and the JSON of every part; returns the table."""
+    out = spec.out
     partner = {"label": spec.partner_label, "method": spec.partner_method, "seeds": spec.partners,
                "seed": spec.partner_seed, "steps": spec.partner_steps or spec.steps, "paper_method": PAPER_PARTNERS}
     runs_info = [_run_info(r) for r in plan]
@@ -114,9 +128,7 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
         outputs[name] = out / name
     write_text(out / "table.md", report.markdown(table, diversity, audits))
     outputs["table.md"] = out / "table.md"
-    log(f"protocol: wrote {out / 'table.md'} ({spec.partner_label})")
-    return {"outputs": outputs, "plan": runs_info, "evaluated": cache.computed, "reused": cache.reused,
-            "table": table}
+    return table
 
 
 def _train_missing(plan: list[PlannedRun], env, train_fn, log):
