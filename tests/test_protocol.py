@@ -252,7 +252,7 @@ def test_an_interrupted_training_resumes_and_dirs_are_reused(tmp_path):
 
 
 def test_figures_flag_writes_corner_videos_and_stills(first, tmp_path):
-    import imageio.v2 as imageio
+    imageio = pytest.importorskip("imageio.v2", reason="MP4s need the video extra")
 
     def renderer(state):  # a stand-in for StateRenderer: the frame's shade is the step
         return np.full((24, 32, 3), int(state.info["step"]) * 20, np.uint8)
