@@ -21,12 +21,12 @@ import scipy.stats
 from flax import struct
 from probe_env import LENGTH, ProbeEnv
 
-from mjx_assist.checkpoint import Checkpoints, read_config, write_config
 from mjx_assist.config import TrainConfig
 from mjx_assist.evaluate import LoadedRun, make_episodes
 from mjx_assist.protocol import ProtocolSpec, audit, diversity, run_protocol, stats
 from mjx_assist.protocol import __main__ as cli
 from mjx_assist.protocol.episodes import Episodes, ResultCache
+from mjx_assist.training.checkpoint import Checkpoints, read_config, write_config
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EPOCHS = 4
@@ -38,6 +38,7 @@ LATENT = ("ppo-lppo", "ppo-lppo-adv")
 
 def spec_for(root, **kw):
     kw = {"robots": ("jaco",), "seeds": 2, "partners": 2, "steps": STEPS, "run_root": str(root),
+          "methods": ("ppo-ppo", "ppo-lppo", "ppo-lppo-adv"), "partner_method": "ppo-ppo",
           "episodes": EPISODES, "z_grid": 3, "bootstrap_reps": 2000, **kw}
     return ProtocolSpec(**kw)
 
@@ -400,7 +401,9 @@ def test_head_pose_at_the_first_food_arrival():
 @pytest.mark.parametrize("args, message", [
     (["--robots", "kuka"], "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
     (["--methods", "ppo-ppo", "sac-sac"], "unknown method 'sac-sac'"),
-    (["--partner-method", "td3-td3"], "unknown partner method 'td3-td3'"),
+    (["--partner-method", "sac-sac"], "unknown partner method 'sac-sac'"),
+    (["--preset", "slow"], "unknown preset 'slow'; valid: fast, paper"),
+    (["--steps", "0"], "steps must be an integer of at least 1, got 0"),
     (["--seeds", "0"], "seeds must be an integer of at least 1, got 0"),
     (["--partners", "0"], "partners must be an integer of at least 1, got 0"),
     (["--partner-seed", "3", "--seed", "3"], "the partner population needs its own base seed"),
@@ -424,7 +427,8 @@ def test_a_run_root_that_is_a_file_or_holds_another_run(tmp_path, capsys):
     other = TrainConfig.preset("fast", method="ppo-ppo", num_envs=64, num_seeds=5)
     write_config(tmp_path / "jaco-ppo-ppo-s0x5-6000000", other)
     with pytest.raises(SystemExit):
-        cli.main(["--robots", "jaco", "--methods", "ppo-ppo", "--run-root", str(tmp_path), "--dry-run"])
+        cli.main(["--robots", "jaco", "--methods", "ppo-ppo", "--partner-method", "ppo-ppo", "--run-root", str(tmp_path),
+              "--dry-run"])
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert "holds a different run (run.num_envs: 64 there, 2048 wanted" in err
 
@@ -432,8 +436,13 @@ def test_a_run_root_that_is_a_file_or_holds_another_run(tmp_path, capsys):
 def test_dry_run_says_what_it_would_do(tmp_path, capsys):
     cli.main(["--robots", "jaco", "pr2", "--run-root", str(tmp_path), "--dry-run"])
     out = capsys.readouterr().out
-    assert "8 runs: 8 to train, 0 to resume, 0 reused; 241,664,000 env steps to do" in out  # 8 x 5 x 118 x 51,200
-    assert "jaco-ppo-ppo-s1000x5-6000000" in out and "600 caregiver-receiver pairings x 10 episodes" in out
+    # per robot, 5 seeds each: three PPO runs of 118 epochs x 51,200 (6M), td3-td3 and td3-ltd3 of 245 x 8,192
+    # (2M), td3-ltd3-adv of 733 x 8,192 (6M), and the td3-td3 partners (2M)
+    per_robot = 5 * (3 * 118 * 51_200 + 3 * 245 * 8192 + 733 * 8192)
+    assert f"14 runs: 14 to train, 0 to resume, 0 reused; {2 * per_robot:,} env steps to do" in out
+    assert "jaco-td3-td3-s1000x5-2000000" in out and "jaco-td3-ltd3-adv-s0x5-6000000" in out
+    # 30 caregiver seeds against 30 receiver seeds and 5 partners, per robot
+    assert "2100 caregiver-receiver pairings x 10 episodes" in out
     assert not list(tmp_path.iterdir())  # nothing written
 
 

@@ -12,7 +12,7 @@ import sys
 
 
 def parse(argv=None):
-    from mjx_assist.protocol.api import METHODS, ROBOTS, TrainConfig
+    from mjx_assist.protocol.api import METHODS, PRESETS, ROBOTS, TrainConfig
     from mjx_assist.protocol.spec import ProtocolSpec
 
     p = argparse.ArgumentParser(prog="python -m mjx_assist.protocol", description=__doc__.splitlines()[0])
@@ -20,12 +20,14 @@ def parse(argv=None):
     p.add_argument("--methods", nargs="+", default=list(METHODS), help=f"methods ({', '.join(METHODS)})")
     p.add_argument("--seeds", type=int, default=5, help="seeds per method, vmapped in one run (default 5)")
     p.add_argument("--seed", type=int, default=0, help="base seed of the methods' runs")
-    p.add_argument("--partner-method", default="ppo-ppo",
-                   help="method of the separately trained test partners (the paper's: td3-td3, once it exists)")
+    p.add_argument("--partner-method", default="td3-td3",
+                   help="method of the separately trained test partners (default td3-td3, the paper's)")
     p.add_argument("--partners", type=int, default=5, help="seeds of the partner population (default 5)")
     p.add_argument("--partner-seed", type=int, default=1000, help="base seed of the partners (not --seed)")
-    p.add_argument("--steps", type=int, default=6_000_000, help="env steps per seed of each method's run")
-    p.add_argument("--partner-steps", type=int, help="env steps per seed of the partners (default --steps)")
+    p.add_argument("--steps", type=int, help="env steps per seed of each method's run (default: the paper's "
+                   "evaluation point, 6M, or 2M for td3-td3 and td3-ltd3)")
+    p.add_argument("--partner-steps", type=int, help="env steps per seed of the partners (default --steps, else 2M "
+                   "for td3-td3)")
     p.add_argument("--preset", default="fast", help="training preset: fast or paper")
     p.add_argument("--devices", type=int, help="devices to shard each run's envs over (0: all)")
     p.add_argument("--run-root", default="runs", help="where the runs are trained and looked for (default runs)")
@@ -41,9 +43,14 @@ def parse(argv=None):
                             partner_method=args.partner_method, partners=args.partners, partner_seed=args.partner_seed,
                             steps=args.steps, partner_steps=args.partner_steps, run_root=args.run_root,
                             out_dir=args.out, episodes=args.episodes, eval_seed=args.eval_seed, z_grid=args.z_grid)
-        base = TrainConfig.preset(args.preset)
-        if args.devices is not None:
-            base = base.with_run(devices=args.devices)
+        if args.preset not in PRESETS:
+            raise ValueError(f"unknown preset {args.preset!r}; valid: {', '.join(PRESETS)}")
+        run = {} if args.devices is None else {"devices": args.devices}
+
+        def base(method, preset=args.preset, run=run):  # the preset of the method's family
+            return TrainConfig.preset(preset, method=method, **run)
+
+        base("ppo-ppo")  # bad run values fail here, with one line
     except ValueError as e:
         p.error(str(e))
     return p, spec, base, args

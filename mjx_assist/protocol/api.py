@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from mjx_assist import ROBOTS, make_env
 from mjx_assist.agents.methods import METHODS, Method
-from mjx_assist.checkpoint import CheckpointError, Checkpoints, read_config
-from mjx_assist.config import EnvConfig, TrainConfig
+from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.evaluate import LoadedRun, make_episodes
 from mjx_assist.training import train
+from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config
 
 
 def latest_epoch(run_dir) -> int | None:
@@ -21,16 +21,16 @@ def latest_epoch(run_dir) -> int | None:
 
 
 def state_renderer(env, width: int, height: int):
-    from mjx_assist.render import StateRenderer  # needs a GL context: only with --figures
+    from mjx_assist.envs.render import StateRenderer  # needs a GL context: only with --figures
 
     return StateRenderer(env, width, height)
 
 
 def write_video(frames, path, fps: int = 10):
-    from mjx_assist.render import write_video as write
+    from mjx_assist.envs.render import write_video as write
 
     write(frames, path, fps=fps)
 
 
-__all__ = ["METHODS", "ROBOTS", "CheckpointError", "EnvConfig", "LoadedRun", "Method", "TrainConfig",
+__all__ = ["METHODS", "PRESETS", "ROBOTS", "CheckpointError", "EnvConfig", "LoadedRun", "Method", "TrainConfig",
            "latest_epoch", "make_env", "make_episodes", "read_config", "state_renderer", "train", "write_video"]

@@ -107,7 +107,7 @@ def _write_tables(spec, plan, matrices, audits, diversity, outputs) -> dict:
     """table.json / table.md and the JSON of every part; returns the table."""
     out = spec.out
     partner = {"label": spec.partner_label, "method": spec.partner_method, "seeds": spec.partners,
-               "seed": spec.partner_seed, "steps": spec.partner_steps or spec.steps, "paper_method": PAPER_PARTNERS}
+               "seed": spec.partner_seed, "steps": spec.partner_total_steps, "paper_method": PAPER_PARTNERS}
     runs_info = [_run_info(r) for r in plan]
     table = report.build_table(matrices, spec.methods, partner, runs_info, spec.bootstrap_reps, spec.eval_seed)
     table["diversity"] = {r: {m: {k: d[k] for k in ("behaviour", "diversity", "diversity_std", "within", "per_seed")}

@@ -48,8 +48,10 @@ class PlannedRun:
         return (self.cfg.num_epochs - self.done_epochs) * self.cfg.steps_per_epoch * self.cfg.run.num_seeds
 
 
-def run_config(base: TrainConfig, robot: str, method: str, seed: int, num_seeds: int, steps: int,
-               run_dir) -> TrainConfig:
+def run_config(base, robot: str, method: str, seed: int, num_seeds: int, steps: int, run_dir) -> TrainConfig:
+    """base: a TrainConfig every run derives from, or base(method) -> TrainConfig (the presets differ
+    between the PPO and TD3 methods)."""
+    base = base(method) if callable(base) else base
     cfg = dataclasses.replace(base, method=method, env=dataclasses.replace(base.env, robot=robot))
     return cfg.with_run(seed=seed, num_seeds=num_seeds, total_steps=steps, run_dir=str(run_dir))
 
@@ -65,8 +67,8 @@ def wanted_runs(spec: ProtocolSpec, base: TrainConfig) -> list[tuple[str, TrainC
     root = pathlib.Path(spec.run_root).absolute()
     out = []
     for robot in spec.robots:
-        jobs = [(CAREGIVER, m, spec.seed, spec.seeds, spec.steps) for m in spec.methods]
-        jobs.append((PARTNER, spec.partner_method, spec.partner_seed, spec.partners, spec.partner_steps or spec.steps))
+        jobs = [(CAREGIVER, m, spec.seed, spec.seeds, spec.steps_for(m)) for m in spec.methods]
+        jobs.append((PARTNER, spec.partner_method, spec.partner_seed, spec.partners, spec.partner_total_steps))
         for role, method, seed, n, steps in jobs:
             cfg = run_config(base, robot, method, seed, n, steps, "")
             out.append((role, cfg.with_run(run_dir=str(root / run_name(cfg)))))

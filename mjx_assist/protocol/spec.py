@@ -18,18 +18,20 @@ class ProtocolSpec:
     """Seeds per method, trained together in one run (RunConfig.num_seeds)."""
     seed: int = 0
     """Base seed of the methods' runs."""
-    partner_method: str = "ppo-ppo"
-    """Method of the separately trained population whose receivers form the test column. The paper's is
-    td3-td3; until TD3 exists the default is ppo-ppo, and every output names it."""
+    partner_method: str = "td3-td3"
+    """Method of the separately trained population whose receivers form the test column (the paper's:
+    td3-td3); every output names it."""
     partners: int = 5
     """Seeds of the partner population."""
     partner_seed: int = 1000
     """Base seed of the partner population: seed i draws fold_in(PRNGKey(partner_seed), i), so a base seed
     other than `seed` gives seeds disjoint from the caregivers' runs."""
-    steps: int = 6_000_000
-    """Env steps per seed of each method's run."""
+    steps: int | None = None
+    """Env steps per seed of each method's run (None: the paper's evaluation point of each method, 6 M for
+    the PPO methods and TD3-LTD3-adv, 2 M for TD3-TD3 and TD3-LTD3)."""
     partner_steps: int | None = None
-    """Env steps per seed of the partner population (None: `steps`; the paper stops TD3-TD3 at 2 M)."""
+    """Env steps per seed of the partner population (None: `steps` if given, else the partner method's
+    evaluation point: 2 M for TD3-TD3)."""
     run_root: str = "runs"
     """Where the training runs live (and are looked for, to reuse)."""
     out_dir: str | None = None
@@ -52,8 +54,9 @@ class ProtocolSpec:
                 _check(v in valid, f"unknown {name} {v!r}; valid: {', '.join(valid)}")
             _check(len(set(values)) == len(values), f"a {name} is named twice: {', '.join(values)}")
         _check(len(self.robots) > 0 and len(self.methods) > 0, "name at least one robot and one method")
-        for name, value in (("seeds", self.seeds), ("partners", self.partners), ("steps", self.steps),
-                            ("episodes", self.episodes), ("bootstrap reps", self.bootstrap_reps),
+        for name, value in (("seeds", self.seeds), ("partners", self.partners), ("episodes", self.episodes),
+                            ("bootstrap reps", self.bootstrap_reps),
+                            *([("steps", self.steps)] if self.steps is not None else []),
                             *([("partner steps", self.partner_steps)] if self.partner_steps is not None else [])):
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
         _check(self.z_grid >= 2, f"the z grid needs at least 2 points per dimension, got {self.z_grid}")
@@ -68,6 +71,14 @@ class ProtocolSpec:
     @property
     def out(self) -> pathlib.Path:
         return pathlib.Path(self.out_dir) if self.out_dir else pathlib.Path(self.run_root) / "protocol"
+
+    def steps_for(self, method: str) -> int:
+        """Env steps per seed of a method's run."""
+        return self.steps or METHODS[method].paper_steps
+
+    @property
+    def partner_total_steps(self) -> int:
+        return self.partner_steps or self.steps or METHODS[self.partner_method].paper_steps
 
     @property
     def partner_label(self) -> str:
