@@ -10,6 +10,7 @@ import pytest
 from conftest import BATCH
 
 from mjx_assist.envs import EPISODE_STEPS
+from mjx_assist.envs.feeding import EATEN, SPILLED
 from mjx_assist.studies.soak import faults
 
 
@@ -46,10 +47,13 @@ def test_planted_faults_are_counted(jaco):
     qpos = d.qpos.at[0, env.food_qadr[2] + 2].set(-1.0)  # env 0: one particle under the floor
     qpos = qpos.at[1, env.food_qadr[0]].set(4.0)  # env 1: one beyond the floor's edge
     qvel = d.qvel.at[1, 0].set(jnp.nan)
+    # env 0: an eaten particle moved away and a spilled one under the floor, both out of play by design
+    status = state.info["food_status"].at[0, 5].set(EATEN).at[0, 6].set(SPILLED)
+    qpos = qpos.at[0, env.food_qadr[5]].set(1500.0).at[0, env.food_qadr[6] + 2].set(-0.5)
     contact = d._impl.contact
     dist = contact.dist.at[0, 0].set(-0.05)  # env 0: a contact 5 cm deep
     d = d.replace(qpos=qpos, qvel=qvel, _impl=d._impl.replace(contact=contact.replace(dist=dist)))
-    f = jax.device_get(faults(env, state.replace(data=d)))
+    f = jax.device_get(faults(env, state.replace(data=d, info={**state.info, "food_status": status})))
     np.testing.assert_array_equal(f["outside"], [1, 1])
     np.testing.assert_array_equal(f["nonfinite"], [0, 1])
     np.testing.assert_array_equal(f["penetrating"], [1, 0])

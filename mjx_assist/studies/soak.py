@@ -4,7 +4,8 @@
 
 Per robot, a batch of envs steps under uniform random actions for both agents (auto-reset at the time
 limit) and every step counts, per env: non-finite values (positions, velocities, observations, reward),
-food particles outside the world (beyond the 6 m × 6 m floor or below it), and contacts that penetrate
+food particles in play outside the world (beyond the 6 m × 6 m floor or below it; eaten and spilled
+ones leave by design), and contacts that penetrate
 deeper than `--penetration` (default 1 cm; MuJoCo's soft contacts allow some millimetres). Prints one JSON
 line per robot; a healthy scene has zero of all three.
 """
@@ -19,6 +20,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_assist.envs import ROBOTS, make_env
+from mjx_assist.envs.feeding import IN_PLAY
 from mjx_assist.envs.wrappers import BatchedAutoReset
 
 FLOOR_HALF_SIZE = 3.0  # the floor plane of assets/furniture.xml is 6 m × 6 m, at z = 0
@@ -32,7 +34,10 @@ def faults(env, state, penetration: float = 0.01) -> dict:
     values = [d.qpos, d.qvel, state.reward[:, None], *[state.obs[a] for a in sorted(state.obs)]]
     nonfinite = sum(jnp.sum(~jnp.isfinite(v.reshape(v.shape[0], -1)), axis=1) for v in values)
     food = jnp.stack([d.qpos[:, a:a + 3] for a in env.food_qadr], axis=1)  # [B, particles, 3]
-    outside = jnp.sum((jnp.abs(food[..., :2]) > FLOOR_HALF_SIZE).any(-1) | (food[..., 2] < BELOW_FLOOR), axis=1)
+    away = (jnp.abs(food[..., :2]) > FLOOR_HALF_SIZE).any(-1) | (food[..., 2] < BELOW_FLOOR)
+    # only particles in play count: eaten ones are moved 1 km away (as upstream), and spilled ones fall
+    # through the floor, with which food does not collide here (docs/fidelity.md)
+    outside = jnp.sum(away & (state.info["food_status"] == IN_PLAY), axis=1)
     dist = d._impl.contact.dist  # [B, contacts]; pairs apart have positive distances
     depth = jnp.maximum(-jnp.min(dist, axis=1), 0.0) if dist.shape[-1] else jnp.zeros(dist.shape[0])
     return {"nonfinite": nonfinite, "outside": outside, "penetrating": jnp.sum(dist < -penetration, axis=1),

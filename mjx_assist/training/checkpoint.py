@@ -13,6 +13,7 @@ The config is also kept as RUN_DIR/config.json, written through a temporary file
 from __future__ import annotations
 
 import json
+import logging
 import os
 import pathlib
 
@@ -140,6 +141,10 @@ class Checkpoints:
         try:
             return self._mgr().restore(step, args=ocp.args.Composite(**items))
         except Exception as e:  # noqa: BLE001  orbax raises many types for truncated or foreign files
+            # orbax reads the arrays in concurrent asyncio tasks; when several fail, the ones it did not await
+            # are printed with their tracebacks by asyncio's logger when collected (at exit): the one-line
+            # error below already says what failed
+            logging.getLogger("asyncio").setLevel(logging.CRITICAL)
             raise CheckpointError(f"cannot read checkpoint {self.path(step)}: {_reason(e)}") from None
 
 
