@@ -228,7 +228,7 @@ def test_bench_pybullet_mode(capsys, tmp_path):
     """`bench --engine pybullet` times the twin (one core) and writes its JSON line."""
     import json
 
-    from mjx_assist import bench
+    from mjx_assist.studies import bench
 
     out = tmp_path / "bench.jsonl"
     bench.main(["--robot", "sawyer", "--engine", "pybullet", "--pybullet-steps", "30", "--out", str(out)])
