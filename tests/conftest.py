@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import os
 
-# A persistent compilation cache outside the checkout for the commands the tests start (train.py, eval.py,
-# a killed run and its resume), so that they share what they compile; set JAX_COMPILATION_CACHE_DIR to use
-# another place. The test process itself does not use it (below).
+# A persistent compilation cache outside the checkout, so that a fresh clone (CI) reuses what earlier runs
+# on this machine compiled; set JAX_COMPILATION_CACHE_DIR to use another place.
 _CACHE_HOME = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
 os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.join(_CACHE_HOME, "mjx_assist", "jax"))
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "2")
@@ -14,12 +13,6 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "2")
 import jax
 import jax.numpy as jnp
 import pytest
-
-# In one long test process that has compiled hundreds of programs, jaxlib 0.10.2 (CPU) has segfaulted
-# three times inside the persistent cache: writing an executable (serialize, twice) and reading one
-# (deserialize), each time in a test that passes alone. The test process therefore compiles everything
-# itself; the short processes it starts keep the cache.
-jax.config.update("jax_enable_compilation_cache", False)
 
 from mjx_assist import ROBOTS, make_env
 

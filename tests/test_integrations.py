@@ -231,9 +231,16 @@ def vmapped(env):
     return _VMAPPED[env.name]
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def marl():
-    return vmapped(FeedingMARL(TWO_AGENTS))
+    # While these programs compile, nothing is written to the persistent compilation cache: in the full
+    # suite (never alone) jaxlib 0.10.2 has twice segfaulted inside executable.serialize() writing the
+    # jitted JaxMARL step to the cache. They compile anew on each run instead.
+    key = "jax_persistent_cache_min_compile_time_secs"
+    before = getattr(jax.config, key)
+    jax.config.update(key, 1e9)
+    yield vmapped(FeedingMARL(TWO_AGENTS))
+    jax.config.update(key, before)
 
 
 def test_jaxmarl_spaces_and_agents():
