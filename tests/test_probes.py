@@ -76,7 +76,7 @@ def test_probe_clis_refuse_bad_input_in_one_line(module, args, message, capsys):
     import importlib
 
     with pytest.raises(SystemExit) as stop:
-        importlib.import_module(f"mjx_assist.{module}").main(args)
+        importlib.import_module(f"mjx_assist.studies.{module}").main(args)
     assert stop.value.code == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
