@@ -56,19 +56,23 @@ def runs(tmp_path_factory):
         for p in procs:
             finish(p)
     outputs = {}
-    # ppo-lppo and ppo-lppo-adv evaluate with the same networks: one compile serves both
+    # ppo-lppo and ppo-lppo-adv evaluate with the same networks: one compile serves both; and one evaluation
+    # alone first, so that the others read its env step from the cache instead of all compiling it at once
+    evals = {m: ("eval.py", "--checkpoint", str(dirs[m]), "--episodes", "2") for m in METHODS if m != "ppo-lppo-adv"}
+    # cross-play across the families: a PPO caregiver with an LTD3 receiver, and a TD3 one with an LPPO one
+    evals["ppo+ltd3"] = ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["td3-ltd3"]),
+                         "--episodes", "2", "--z", "0.5", "0.5", "--json", str(base / "ppo+ltd3.json"))
+    evals["td3+lppo"] = ("eval.py", "--checkpoint", str(dirs["td3-td3"]), "--receiver", str(dirs["ppo-lppo"]),
+                         "--episodes", "2", "--json", str(base / "td3+lppo.json"))
     phases = [
-        {m: ("eval.py", "--checkpoint", str(dirs[m]), "--episodes", "2") for m in METHODS if m != "ppo-lppo-adv"},
-        # cross-play across the families: a PPO caregiver with an LTD3 receiver, and a TD3 one with an LPPO one
-        {"ppo+ltd3": ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["td3-ltd3"]),
-                      "--episodes", "2", "--z", "0.5", "0.5", "--json", str(base / "ppo+ltd3.json")),
-         "td3+lppo": ("eval.py", "--checkpoint", str(dirs["td3-td3"]), "--receiver", str(dirs["ppo-lppo"]),
-                      "--episodes", "2", "--json", str(base / "td3+lppo.json"))},
+        {"ppo-ppo": evals.pop("ppo-ppo")},
+        evals,
         {"ppo-lppo-adv": ("eval.py", "--checkpoint", str(dirs["ppo-lppo-adv"]), "--episodes", "2"),
          "cross": ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["ppo-lppo"]),
                    "--episodes", "2", "--z", "0.9", "-0.9", "--json", str(base / "cross.json"),
-                   "--video", str(base / "cross.mp4"))},
-        {"resume": ("train.py", "--resume", str(dirs["ppo-lppo-adv"]), "--total-steps", "80"),
+                   "--video", str(base / "cross.mp4")),
+         # the training programs are in the cache since the first phase (restored state lowers as fresh state)
+         "resume": ("train.py", "--resume", str(dirs["ppo-lppo-adv"]), "--total-steps", "80"),
          "full": ("train.py", *TINY, "--method", "ppo-lppo-adv", "--total-steps", "80", "--run-dir", str(base / "full"))},
     ]
     for phase in phases:

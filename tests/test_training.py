@@ -91,6 +91,16 @@ def test_resume_gives_the_same_result_as_an_uninterrupted_run(tmp_path):
     b = Checkpoints(tmp_path / "cut").restore(like)
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    # restored state is placed as fresh state is, so a resumed run finds its program in the compilation
+    # cache (orbax's committed arrays would lower with sharding annotations: another program)
+    n = np.int32(2)
+    assert trainer.run.lower(b, n).as_text() == trainer.run.lower(like, n).as_text()
+    policies = Checkpoints(tmp_path / "cut").restore_policies({k: s.params for k, s in like.agents.items()})[0]
+    act = jax.jit(lambda p, o: trainer.learners["robot"].distribution(p, o, jnp.zeros((1, 0)))[0])
+    obs = jnp.zeros((1, ProbeEnv().obs_size["robot"]))
+    first = lambda tree: jax.tree.map(lambda x: x[0], tree)
+    assert (act.lower(first(policies["robot"]), obs).as_text()
+            == act.lower(first(like.agents["robot"].params), obs).as_text())
     strip = lambda p: [r[:3] + r[4:] for r in csv.reader(p.read_text().splitlines())]
     assert strip(tmp_path / "full" / "metrics.csv") == strip(tmp_path / "cut" / "metrics.csv")
 

@@ -18,6 +18,7 @@ import os
 import pathlib
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import orbax.checkpoint as ocp
 
@@ -175,8 +176,21 @@ def _nonempty(tree) -> dict:
 def _fill(like, saved: dict):
     leaves, treedef = jax.tree.flatten(like)
     # host zeros: the caller places them (device_put) with the rest of its tree
-    leaves = [saved[str(i)] if str(i) in saved else np.zeros(x.shape, x.dtype) for i, x in enumerate(leaves)]
+    leaves = [_as_fresh(saved[str(i)]) if str(i) in saved else np.zeros(x.shape, x.dtype)
+              for i, x in enumerate(leaves)]
     return jax.tree.unflatten(treedef, leaves)
+
+
+def _as_fresh(x):
+    """A restored single-device array as a fresh one is placed: uncommitted. orbax returns committed
+    arrays, and a program fed one is lowered with sharding annotations: another program, and another
+    persistent-cache key, than the one fresh state compiles, so a resumed run would compile its training
+    program again and an evaluation its env step twice (once for the reset state, once for a stepped one).
+    Arrays over several devices (--devices, several hosts) stay where orbax put them."""
+    if (isinstance(x, jax.Array) and x.is_fully_addressable and len(x.sharding.device_set) == 1
+            and not jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key)):
+        return jnp.asarray(np.asarray(x))
+    return x
 
 
 def write_config(run_dir, cfg: TrainConfig):
