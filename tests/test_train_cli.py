@@ -71,7 +71,6 @@ def runs(tmp_path_factory):
          "cross": ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["ppo-lppo"]),
                    "--episodes", "2", "--z", "0.9", "-0.9", "--json", str(base / "cross.json"),
                    "--video", str(base / "cross.mp4")),
-         # the training programs are in the cache since the first phase (restored state lowers as fresh state)
          "resume": ("train.py", "--resume", str(dirs["ppo-lppo-adv"]), "--total-steps", "80"),
          "full": ("train.py", *TINY, "--method", "ppo-lppo-adv", "--total-steps", "80", "--run-dir", str(base / "full"))},
     ]
