@@ -22,10 +22,12 @@ from flax import struct
 from probe_env import LENGTH, ProbeEnv
 
 from mjx_assist.config import TrainConfig
-from mjx_assist.evaluate import LoadedRun, make_episodes
+from mjx_assist.evaluation import Engine, LoadedRun, Pairing, episode_key
+from mjx_assist.evaluation.behaviour import behaviour_fn, head_at_arrival
 from mjx_assist.protocol import ProtocolSpec, audit, diversity, run_protocol, stats
 from mjx_assist.protocol import __main__ as cli
-from mjx_assist.protocol.episodes import Episodes, ResultCache
+from mjx_assist.protocol.cache import Evaluator, ResultCache
+from mjx_assist.studies.stepwise_eval import Stepwise
 from mjx_assist.training.checkpoint import Checkpoints, read_config, write_config
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -39,7 +41,7 @@ LATENT = ("ppo-lppo", "ppo-lppo-adv")
 def spec_for(root, **kw):
     kw = {"robots": ("jaco",), "seeds": 2, "partners": 2, "steps": STEPS, "run_root": str(root),
           "methods": ("ppo-ppo", "ppo-lppo", "ppo-lppo-adv"), "partner_method": "ppo-ppo",
-          "episodes": EPISODES, "z_grid": 3, "bootstrap_reps": 2000, **kw}
+          "episodes": EPISODES, "z_grid": 3, "bootstrap_reps": 2000, "matrix": "full", **kw}
     return ProtocolSpec(**kw)
 
 
@@ -98,12 +100,15 @@ def test_trains_each_method_and_a_disjoint_partner_population(first):
     assert (partner.method, partner.run.seed, partner.run.num_seeds) == ("ppo-ppo", 1000, 2)
     # said up front: 4 runs x 2 seeds x 4 epochs x 80 steps
     assert "4 runs: 4 to train, 0 to resume, 0 reused; 2,560 env steps to do" in first.logs
-    assert "48 caregiver-receiver pairings x 3 episodes" in first.logs
+    assert "(full matrix): 48 caregiver-receiver pairings x 3 episodes" in first.logs
+    # one batch: 48 pairings, 2 x 2 grids of 9 styles, 2 x 2 seeds of 4 corners
+    assert "jaco: evaluating 56 of 56 results: 100 pairings x 3 episodes (0 cached)" in first.logs
 
 
 def test_matrix_cells_are_the_pairings_they_name(first):
-    """Cells checked against episodes run here through evaluate.make_episodes: row = caregiver seed, column
-    = receiver seed, the training column on each method's diagonal, the test column over the partners."""
+    """Cells checked against episodes played here by the per-pairing loop (studies.stepwise_eval): row =
+    caregiver seed, column = receiver seed, the training column on each method's diagonal, the test column
+    over the partners."""
     m = read(first.out / "crossplay.json")["matrices"]["jaco"]
     assert m["partners"] == "partners: ppo-ppo"
     assert m["rows"] == [[meth, i] for meth in ("ppo-ppo", *LATENT) for i in range(2)]
@@ -113,14 +118,11 @@ def test_matrix_cells_are_the_pairings_they_name(first):
     env = ProbeEnv()
     care = LoadedRun(run_dir(first.root, "ppo-lppo-adv"), env=env)
     partner = LoadedRun(run_dir(first.root, "ppo-ppo", 1000), env=env)
-    seed = lambda tree, s: jax.tree.map(lambda x: x[s], tree)
+    loop = Stepwise(env, EPISODES)
 
     def episodes(receiver, i, j):
-        fn = make_episodes(env, care.learners["robot"], receiver.learners["human"], EPISODES)
-        d = receiver.learners["human"].latent_dim
         key = jax.random.fold_in(jax.random.PRNGKey(0), i)  # the documented key of caregiver seed i
-        sums, _ = fn(seed(care.params["robot"], i), seed(receiver.params["human"], j), key, jnp.full((d,), jnp.nan))
-        return np.asarray(sums["return"])
+        return loop.play(Pairing(care, i, receiver, j, key))["return"]
 
     own = episodes(care, 1, 1)
     with_partner = episodes(partner, 1, 0)
@@ -145,7 +147,12 @@ def test_table_statistics_come_from_the_matrix(first):
     test = {meth: mean[[2 * k, 2 * k + 1], 6:].mean(1) for k, meth in enumerate(("ppo-ppo", *LATENT))}
     for meth, cell in by.items():
         assert cell["train"]["std"] == pytest.approx(np.std(train[meth], ddof=1), rel=1e-5)
-        assert cell["train_vs_test"]["p"] == pytest.approx(scipy.stats.ttest_ind(train[meth], test[meth]).pvalue)
+        # paired: the same caregiver seeds on the same start states
+        assert cell["train_vs_test"]["p"] == pytest.approx(scipy.stats.ttest_rel(train[meth], test[meth]).pvalue)
+        k = ("ppo-ppo", *LATENT).index(meth)
+        returns = np.array(m["returns"], np.float64)
+        own_episodes = np.stack([returns[2 * k, 2 * k], returns[2 * k + 1, 2 * k + 1]])  # [seeds, E]
+        assert cell["train"]["std_episodes"] == pytest.approx(np.std(own_episodes), rel=1e-5)
         ci = table["iqm"][meth]["test"]["all_robots"]
         assert ci["ci"][0] <= ci["iqm"] <= ci["ci"][1]
         assert ci["iqm"] == pytest.approx(test[meth].mean(), rel=1e-5)  # the IQM of two values is their mean
@@ -156,7 +163,8 @@ def test_table_statistics_come_from_the_matrix(first):
     md = (first.out / "table.md").read_text()
     assert "**partners: ppo-ppo**" in md and "| ppo-lppo-adv | " in md
     value = by["ppo-ppo"]["train"]
-    assert f"{value['mean']:.1f} ± {value['std']:.1f}" in md.split("| ppo-ppo | ")[1].splitlines()[0]
+    assert (f"{value['mean']:.1f} ± {value['std_episodes']:.1f} [± {value['std']:.1f}]"
+            in md.split("| ppo-ppo | ")[1].splitlines()[0])
 
 
 def test_audit_diversity_and_figure_files(first):
@@ -169,14 +177,12 @@ def test_audit_diversity_and_figure_files(first):
     assert values.shape == (2, 9)
     grid = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=2)), np.float32)  # the last axis fastest
     np.testing.assert_array_equal(runs["ppo-lppo-adv"]["grid"], grid)
-    # seed 1's row, played here through evaluate.make_episodes: each z of the grid for 3 episodes, in one batch
-    # of the documented key of caregiver seed 1
+    # seed 1's row, played here by the per-pairing loop: each z of the grid for 3 episodes, all on the start
+    # states of the documented key of caregiver seed 1
     care = LoadedRun(run_dir(first.root, "ppo-lppo-adv"), env=ProbeEnv())
-    fn = make_episodes(care.env, care.learners["robot"], care.learners["human"], 9 * EPISODES)
-    seed1 = lambda tree: jax.tree.map(lambda x: x[1], tree)
-    sums, _ = fn(seed1(care.params["robot"]), seed1(care.params["human"]),
-                 jax.random.fold_in(jax.random.PRNGKey(0), 1), jnp.asarray(np.repeat(grid, EPISODES, axis=0)))
-    np.testing.assert_allclose(values[1], np.asarray(sums["return"]).reshape(9, EPISODES).mean(1), rtol=1e-5)
+    loop, key = Stepwise(care.env, EPISODES), jax.random.fold_in(jax.random.PRNGKey(0), 1)
+    np.testing.assert_allclose(values[1], [loop.play(Pairing(care, 1, care, 1, key, z))["return"].mean()
+                                           for z in grid], rtol=1e-5)
     assert np.ptp(values[1]) > 0.1  # the style matters to this receiver
     worst = runs["ppo-lppo-adv"]["worst_per_seed"][1]
     assert worst["return"] == pytest.approx(values[1].min()) and worst["z"] == grid[values[1].argmin()].tolist()
@@ -197,6 +203,7 @@ def test_audit_diversity_and_figure_files(first):
 def test_a_second_call_trains_and_evaluates_nothing(first):
     evals = sorted((first.out / "evals").glob("*.json"))
     assert len(evals) == len(first.evaluated) == 48 + 2 * 2 + 2 * 2  # pairings, z grids, corner styles
+    assert all(read(p)["key"]["env"] and read(p)["key"]["code"] for p in evals)  # the env and code they used
     mtimes = [p.stat().st_mtime_ns for p in evals]
     trainer = Trainer()
     again = protocol(spec_for(first.root), trainer)
@@ -338,11 +345,24 @@ def fake_run(tmp_path, method, w, c):
                 "human": {"w": jnp.asarray(w, jnp.float32), "c": jnp.asarray(c, jnp.float32)}})
 
 
+def audit_run(cache, run, points, num_episodes, eval_seed=0):
+    results = Evaluator(Engine(run.env, num_episodes), cache).resolve(
+        audit.requests(run, points, num_episodes, eval_seed))
+    return audit.assemble(run, results, points, num_episodes)
+
+
+def diversity_run(cache, run, corner, num_episodes, eval_seed=0):
+    name, fn = behaviour_fn(run.env)
+    results = Evaluator(Engine(run.env, num_episodes, behaviour=fn), cache).resolve(
+        diversity.requests(run, corner, num_episodes, eval_seed, name))
+    return diversity.assemble(run, results, corner, num_episodes, name)
+
+
 def test_z_audit_finds_the_known_worst_style(tmp_path):
     c = np.array([[0.25, -0.5], [-0.5, 0.25]])
     uniform = fake_run(tmp_path, "ppo-lppo", [2.0, 2.0], c)
-    cache, episodes = ResultCache(tmp_path / "out"), Episodes()
-    result = audit.audit_run(episodes, cache, uniform, points=9, num_episodes=2, eval_seed=0)
+    cache = ResultCache(tmp_path / "out")
+    result = audit_run(cache, uniform, points=9, num_episodes=2)
     grid = np.array(result["grid"])
     assert grid.shape == (81, 2) and grid.min() == -1.0 and grid.max() == 1.0
     expected = -0.05 * 2.0 ** 2 * ((grid[None] - c[:, None]) ** 2).sum(-1) * LENGTH  # [seeds, G]
@@ -352,9 +372,11 @@ def test_z_audit_finds_the_known_worst_style(tmp_path):
     assert result["worst"]["return"] == pytest.approx(-2.0 * (0.75 ** 2 + 1.5 ** 2), rel=1e-5)  # both seeds
     # a flatter receiver (w = 1) has a higher worst case: the adversarial method "raised" it
     adversarial = fake_run(tmp_path, "ppo-lppo-adv", [1.0, 1.0], c)
-    flat = audit.audit_run(episodes, cache, adversarial, points=9, num_episodes=2, eval_seed=0)
+    flat = audit_run(cache, adversarial, points=9, num_episodes=2)
     (comparison,) = audit.compare({"ppo-lppo": result, "ppo-lppo-adv": flat})
     assert comparison["raised"] and comparison["ttest"]["significant"]
+    # each seed's worst: -0.5 w^2 (1.25^2 + 1.5^2), equal over seeds (no spread: p = 0)
+    assert comparison["verdict"] == "raised the worst case (-1.9 vs -7.6; p = 0, significant at 0.05)"
     (comparison,) = audit.compare({"ppo-lppo": flat, "ppo-lppo-adv": result})
     assert not comparison["raised"]
 
@@ -363,7 +385,7 @@ def test_diversity_of_a_known_receiver(tmp_path):
     # mean action w z: the corners (±0.9)^2 give actions on a square of side 1.8 w; no start-state effect
     w = 0.5
     run = fake_run(tmp_path, "ppo-lppo", [w, 0.0], np.zeros((2, 2)))
-    result = diversity.diversity_run(Episodes(), ResultCache(tmp_path / "out"), run, 0.9, 3, 0)
+    result = diversity_run(ResultCache(tmp_path / "out"), run, 0.9, 3)
     side = 1.8 * w
     assert result["per_seed"][0]["diversity"] == pytest.approx((4 * side + 2 * side * math.sqrt(2)) / 6, rel=1e-5)
     assert result["per_seed"][0]["within"] == pytest.approx(0.0, abs=1e-6)
@@ -386,7 +408,7 @@ def test_head_pose_at_the_first_food_arrival():
     """Episode 0 eats its first particle at step 2 (two more at step 3): its pose of step 2 counts. Episode 1
     eats nothing: its pose of the last step counts."""
     env = types.SimpleNamespace(h_qadr=np.array([1, 2]), episode_steps=3)
-    extra = diversity.head_at_arrival(env)
+    extra = head_at_arrival(env)
     eaten_total, eaten = [[0, 0], [1, 0], [3, 0]], [[0, 0], [1, 0], [2, 0]]
     total = 0
     for t in range(3):
@@ -441,8 +463,8 @@ def test_dry_run_says_what_it_would_do(tmp_path, capsys):
     per_robot = 5 * (3 * 118 * 51_200 + 3 * 245 * 8192 + 733 * 8192)
     assert f"14 runs: 14 to train, 0 to resume, 0 reused; {2 * per_robot:,} env steps to do" in out
     assert "jaco-td3-td3-s1000x5-2000000" in out and "jaco-td3-ltd3-adv-s0x5-6000000" in out
-    # 30 caregiver seeds against 30 receiver seeds and 5 partners, per robot
-    assert "2100 caregiver-receiver pairings x 10 episodes" in out
+    # per robot, 30 caregiver seeds with their own receiver and 5 partners (the table's cells)
+    assert "(table matrix): 360 caregiver-receiver pairings x 10 episodes" in out
     assert not list(tmp_path.iterdir())  # nothing written
 
 

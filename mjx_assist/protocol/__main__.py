@@ -35,6 +35,10 @@ def parse(argv=None):
     p.add_argument("--episodes", type=int, default=10, help="deterministic episodes per pairing (default 10)")
     p.add_argument("--eval-seed", type=int, default=0, help="seed of the evaluation episodes")
     p.add_argument("--z-grid", type=int, default=9, help="points per latent dimension of the z audit (default 9)")
+    p.add_argument("--matrix", default="table", help="cross-play cells: table (own receiver and partners, what the "
+                   "table reads; default) or full (also every method's receivers: the population heatmap)")
+    p.add_argument("--chunk-envs", type=int, default=16_384,
+                   help="most envs the evaluation program steps at once (default 16384)")
     p.add_argument("--figures", action="store_true", help="also render stills and an MP4 of the corner styles")
     p.add_argument("--dry-run", action="store_true", help="print the plan and stop")
     args = p.parse_args(argv)
@@ -42,7 +46,8 @@ def parse(argv=None):
         spec = ProtocolSpec(robots=tuple(args.robots), methods=tuple(args.methods), seeds=args.seeds, seed=args.seed,
                             partner_method=args.partner_method, partners=args.partners, partner_seed=args.partner_seed,
                             steps=args.steps, partner_steps=args.partner_steps, run_root=args.run_root,
-                            out_dir=args.out, episodes=args.episodes, eval_seed=args.eval_seed, z_grid=args.z_grid)
+                            out_dir=args.out, episodes=args.episodes, eval_seed=args.eval_seed, z_grid=args.z_grid,
+                            matrix=args.matrix, chunk_envs=args.chunk_envs)
         if args.preset not in PRESETS:
             raise ValueError(f"unknown preset {args.preset!r}; valid: {', '.join(PRESETS)}")
         run = {} if args.devices is None else {"devices": args.devices}
@@ -67,9 +72,12 @@ def main(argv=None):
             print(describe(plan_runs(spec, base)))
             print(describe_evaluations(spec))
             return
-        result = run_protocol(spec, base, lambda robot: make_env(robot, human=base.env.human,
-                                                                  robot_angles=base.env.robot_angles),
-                              figures_on=args.figures)
+        env_cfg = base(spec.methods[0]).env  # human mode and angle form: the preset's, shared by every method
+
+        def env_factory(robot):
+            return make_env(robot, human=env_cfg.human, robot_angles=env_cfg.robot_angles)
+
+        result = run_protocol(spec, base, env_factory, figures_on=args.figures)
     except (ValueError, CheckpointError) as e:
         p.error(str(e).splitlines()[0] if str(e) else type(e).__name__)
     except KeyboardInterrupt:

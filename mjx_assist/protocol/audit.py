@@ -2,7 +2,8 @@
 each style z of a grid over [-1, 1]^d, and whether adversarial style sampling raised the worst case over
 uniform sampling (the adversary's purpose: max over policies of min over z of the return).
 
-Each z of the grid plays `episodes` episodes (their own start states) in one batched call per seed."""
+Every z of a seed's grid plays the same start states, those of the seed's table pairings
+(episode_key(eval_seed, i)): the surface differs between its points by the style alone."""
 
 from __future__ import annotations
 
@@ -10,10 +11,10 @@ import itertools
 
 import numpy as np
 
+from mjx_assist.evaluation import Pairing, checkpoint_id, episode_key
 from mjx_assist.protocol.api import METHODS
-from mjx_assist.protocol.crossplay import episode_key
-from mjx_assist.protocol.episodes import Episodes, ResultCache, checkpoint_id
-from mjx_assist.protocol.stats import mean_std, ttest
+from mjx_assist.protocol.cache import Request
+from mjx_assist.protocol.stats import ALPHA, mean_std, ttest
 
 
 def z_grid(points: int, dim: int, lo: float = -1.0, hi: float = 1.0) -> np.ndarray:
@@ -22,12 +23,21 @@ def z_grid(points: int, dim: int, lo: float = -1.0, hi: float = 1.0) -> np.ndarr
     return np.array(list(itertools.product(axis, repeat=dim)), np.float32).reshape(-1, dim)
 
 
-def grid_returns(episodes: Episodes, caregiver, i: int, receiver, j: int, grid, num_episodes: int, key) -> np.ndarray:
-    """[G]: mean return of caregiver seed i with receiver seed j for each z of grid [G, d]."""
-    grid = np.asarray(grid, np.float32)
-    z = np.repeat(grid, num_episodes, axis=0)
-    sums = episodes(caregiver, i, receiver, j, key, len(z), z=z)
-    return sums["return"].reshape(len(grid), num_episodes).mean(1)
+def requests(run, points: int, num_episodes: int, eval_seed: int) -> list[Request]:
+    """One request per seed of a run with a latent receiver: its grid, one pairing per z."""
+    grid = z_grid(points, run.learners["human"].latent_dim)
+    out = []
+    for i in range(run.num_seeds):
+        key = {"kind": "zgrid", "run": checkpoint_id(run, i), "points": points, "episodes": num_episodes,
+               "eval_seed": eval_seed, "deterministic": True, "start_states": "shared"}
+        pairings = [Pairing(run, i, run, i, episode_key(eval_seed, i), z) for z in grid]
+        out.append(Request(key, pairings, _grid, about={"run": str(run.dir)}))
+    return out
+
+
+def _grid(outs):
+    returns = np.stack([o["return"] for o in outs])  # [G, E]
+    return {"return": returns.mean(1), "episodes": returns}
 
 
 def worst(grid, values) -> dict:
@@ -35,19 +45,11 @@ def worst(grid, values) -> dict:
     return {"z": [float(v) for v in np.asarray(grid)[k]], "return": float(np.asarray(values)[k])}
 
 
-def audit_run(episodes: Episodes, cache: ResultCache, run, points: int, num_episodes: int, eval_seed: int) -> dict:
-    """The grid of one run with a latent receiver: values [S, G] per seed (its own receiver), the surface
-    of their mean over seeds and its worst z, and each seed's own worst case."""
+def assemble(run, results: list[dict], points: int, num_episodes: int) -> dict:
+    """values [S, G] per seed (its own receiver), the surface of their mean over seeds and its worst z, and
+    each seed's own worst case."""
     grid = z_grid(points, run.learners["human"].latent_dim)
-    values = []
-    for i in range(run.num_seeds):
-        key = {"kind": "zgrid", "run": checkpoint_id(run, i), "points": points, "episodes": num_episodes,
-               "eval_seed": eval_seed, "deterministic": True}
-        result = cache.get(key, lambda i=i: {"return": grid_returns(episodes, run, i, run, i, grid, num_episodes,
-                                                                    episode_key(eval_seed, i))},
-                           about={"run": str(run.dir)})
-        values.append(result["return"])
-    values = np.asarray(values, np.float64)
+    values = np.asarray([r["return"] for r in results], np.float64)
     surface = values.mean(0)
     per_seed = [worst(grid, v) for v in values]
     return {"method": run.cfg.method, "grid": grid, "points": points, "episodes_per_z": num_episodes,
@@ -69,8 +71,8 @@ def uniform_counterpart(method: str) -> str | None:
 
 def compare(audits: dict[str, dict]) -> list[dict]:
     """For each adversarial method audited alongside its uniform counterpart: did it raise the worst case?
-    The seeds' own worst-case returns are compared (mean, unpaired t-test), and the worst z of the mean
-    surfaces."""
+    The seeds' own worst-case returns are compared (means, unpaired t-test: the runs' seeds are independent),
+    and the verdict says whether the difference is significant."""
     out = []
     for method, a in audits.items():
         base = uniform_counterpart(method)
@@ -79,8 +81,15 @@ def compare(audits: dict[str, dict]) -> list[dict]:
         b = audits[base]
         wa = [w["return"] for w in a["worst_per_seed"]]
         wb = [w["return"] for w in b["worst_per_seed"]]
+        test = ttest(wa, wb)
+        raised = bool(np.mean(wa) > np.mean(wb))
+        p = test["p"]
+        verdict = (f"{'raised' if raised else 'did not raise'} the worst case "
+                   f"({np.mean(wa):.1f} vs {np.mean(wb):.1f}; p = {p:.3g}, "
+                   f"{'significant' if test['significant'] else 'not significant'} at {ALPHA})"
+                   if p == p else f"{'raised' if raised else 'did not raise'} the worst case (p: n/a)")
         out.append({"adversarial": method, "uniform": base,
                     "worst_case": {method: a["worst_case"], base: b["worst_case"]},
-                    "raised": bool(np.mean(wa) > np.mean(wb)), "ttest": ttest(wa, wb),
+                    "raised": raised, "ttest": test, "verdict": verdict,
                     "surface_worst": {method: a["worst"], base: b["worst"]}})
     return out

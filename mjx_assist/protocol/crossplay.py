@@ -1,19 +1,22 @@
-"""The population cross-play matrix of one robot: every caregiver seed of every method with every receiver
-seed of every method and of the partner population, `episodes` deterministic episodes per pairing.
+"""The cross-play matrix of one robot: caregiver seeds (rows) with receiver seeds (columns), `episodes`
+deterministic episodes per pairing. By default only the pairings the table reads are evaluated (each
+caregiver seed with its own receiver and with every partner); `matrix="full"` adds every method's receivers
+(the population heatmap). Cells not evaluated are NaN.
 
-Pairing (caregiver seed i, any receiver) plays the episodes of key fold_in(PRNGKey(eval_seed), i): the
-same start states and style draws for every receiver, so that the training and test columns of a seed
-differ by the receiver alone."""
+Every pairing of caregiver seed i plays the episodes of episode_key(eval_seed, i): the same start states
+for every receiver, so that the training and test columns of a seed differ by the receiver alone (and are
+compared paired)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import jax
 import numpy as np
 
-from mjx_assist.protocol.api import LoadedRun
-from mjx_assist.protocol.episodes import Episodes, ResultCache, checkpoint_id
+from mjx_assist.evaluation import LoadedRun, Pairing, checkpoint_id, episode_key
+from mjx_assist.protocol.cache import Request
+
+MATRICES = ("table", "full")
 
 
 @dataclass
@@ -31,39 +34,48 @@ class Population:
         return [*self.caregivers.items(), (self.partner_label, self.partners)]
 
 
-def episode_key(eval_seed: int, caregiver_seed: int):
-    return jax.random.fold_in(jax.random.PRNGKey(eval_seed), caregiver_seed)
-
-
-def pairing(episodes: Episodes, cache: ResultCache, caregiver: LoadedRun, i: int, receiver: LoadedRun, j: int,
-            num_episodes: int, eval_seed: int) -> dict:
-    """{"return": [E], "task_success": [E]} of caregiver seed i with receiver seed j (cached)."""
-    key = {"kind": "pairing", "caregiver": checkpoint_id(caregiver, i), "receiver": checkpoint_id(receiver, j),
-           "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
-
-    def compute():
-        sums = episodes(caregiver, i, receiver, j, episode_key(eval_seed, i), num_episodes)
-        return {"return": sums["return"], "task_success": sums["task_success"]}
-
-    return cache.get(key, compute, about={"caregiver_run": str(caregiver.dir), "receiver_run": str(receiver.dir)})
-
-
-def crossplay_matrix(pop: Population, episodes: Episodes, cache: ResultCache, num_episodes: int,
-                     eval_seed: int) -> dict:
-    """rows [(method, seed)], cols [(label, seed)], returns [R][C][E], success [R][C][E], mean [R][C]."""
+def layout(pop: Population, matrix: str = "table"):
+    """rows [(method, i)], cols [(label, j)], and the (row, col) cells to evaluate."""
+    if matrix not in MATRICES:
+        raise ValueError(f"unknown matrix {matrix!r}; valid: {', '.join(MATRICES)}")
     rows = [(m, i) for m, run in pop.caregivers.items() for i in range(run.num_seeds)]
     cols = [(label, j) for label, run in pop.receivers() for j in range(run.num_seeds)]
+    cells = [(r, c) for r, (m, i) in enumerate(rows) for c, (label, j) in enumerate(cols)
+             if matrix == "full" or label == pop.partner_label or (label, j) == (m, i)]
+    return rows, cols, cells
+
+
+def requests(pop: Population, num_episodes: int, eval_seed: int, matrix: str = "table") -> list[Request]:
+    """One request per cell (caregiver seed i, receiver seed j)."""
+    rows, cols, cells = layout(pop, matrix)
     receivers = dict(pop.receivers())
-    returns, success = [], []
-    for m, i in rows:
-        cells = [pairing(episodes, cache, pop.caregivers[m], i, receivers[label], j, num_episodes, eval_seed)
-                 for label, j in cols]
-        returns.append([c["return"] for c in cells])
-        success.append([c["task_success"] for c in cells])
-    returns = np.asarray(returns, np.float64)
+    out = []
+    for r, c in cells:
+        (m, i), (label, j) = rows[r], cols[c]
+        care, recv = pop.caregivers[m], receivers[label]
+        key = {"kind": "pairing", "caregiver": checkpoint_id(care, i), "receiver": checkpoint_id(recv, j),
+               "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
+        out.append(Request(key, [Pairing(care, i, recv, j, episode_key(eval_seed, i))], _cell,
+                           about={"caregiver_run": str(care.dir), "receiver_run": str(recv.dir)}))
+    return out
+
+
+def _cell(outs):
+    (out,) = outs
+    return {"return": out["return"], "task_success": out["task_success"]}
+
+
+def assemble(pop: Population, results: list[dict], num_episodes: int, eval_seed: int, matrix: str = "table") -> dict:
+    """The matrix from the cells' results (in the order of `requests`): returns [R][C][E], task_success
+    [R][C][E], mean [R][C]; NaN where a cell is not evaluated."""
+    rows, cols, cells = layout(pop, matrix)
+    returns = np.full((len(rows), len(cols), num_episodes), np.nan)
+    success = np.full_like(returns, np.nan)
+    for (r, c), result in zip(cells, results):
+        returns[r, c], success[r, c] = result["return"], result["task_success"]
     return {"robot": pop.robot, "partners": pop.partner_label, "episodes": num_episodes, "eval_seed": eval_seed,
-            "rows": [list(r) for r in rows], "cols": [list(c) for c in cols],
-            "returns": returns, "task_success": np.asarray(success, np.float64), "mean": returns.mean(-1)}
+            "matrix": matrix, "rows": [list(r) for r in rows], "cols": [list(c) for c in cols],
+            "returns": returns, "task_success": success, "mean": returns.mean(-1)}
 
 
 def columns(matrix: dict, method: str, partner_label: str) -> dict[str, np.ndarray]:
@@ -71,7 +83,7 @@ def columns(matrix: dict, method: str, partner_label: str) -> dict[str, np.ndarr
     block), "test" [S] (the mean over every partner seed and episode); "*_episodes" the returns behind
     them, [S, E] and [S, P·E]."""
     rows = [k for k, (m, _) in enumerate(matrix["rows"]) if m == method]
-    returns = np.asarray(matrix["returns"])
+    returns = np.asarray(matrix["returns"], np.float64)
     train = np.stack([returns[r, matrix["cols"].index([method, matrix["rows"][r][1]])] for r in rows])
     partner_cols = [k for k, (label, _) in enumerate(matrix["cols"]) if label == partner_label]
     test = returns[rows][:, partner_cols].reshape(len(rows), -1)

@@ -1,68 +1,25 @@
 """How different the receiver's behaviour is across styles (the paper's Figure 3, as a number).
 
-Each corner style z = (±c, ..., ±c) (c = 0.9) plays the same `episodes` start states (one call per corner
-with one key). Each episode is summarised by a behaviour vector:
-- feeding env: the receiver's joint angles (neck, head x, y, z; radians) at the step the first food
-  particle reaches the mouth, or at the episode's last step if none does;
-- an env without a head (the tests' probe task): the receiver's mean action over the episode.
-The diversity is the mean pairwise Euclidean distance between the corners' mean behaviour vectors; "within"
-is the mean over corners of the root-mean-square distance of its episodes to their corner's mean, the
-spread that start states alone cause (a diversity well above it is behaviour that z decides)."""
+Each corner style z = (±c, ..., ±c) (c = 0.9) plays the same `episodes` start states (those of the seed's
+table pairings). Each episode is summarised by the evaluation's behaviour vector (mjx_assist.evaluation.
+behaviour: the head's joint angles at the first food arrival, or the probe's mean receiver action). The
+diversity is the mean pairwise Euclidean distance between the corners' mean behaviour vectors; "within" is
+the mean over corners of the root-mean-square distance of its episodes to their corner's mean, the spread
+that start states alone cause (a diversity well above it is behaviour that z decides)."""
 
 from __future__ import annotations
 
 import itertools
-import weakref
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
-from mjx_assist.protocol.crossplay import episode_key
-from mjx_assist.protocol.episodes import Episodes, ResultCache, checkpoint_id
+from mjx_assist.evaluation import Pairing, checkpoint_id, episode_key
+from mjx_assist.protocol.cache import Request
 
 
 def corners(c: float, dim: int) -> np.ndarray:
     """[2^dim, dim]: (-c, -c), (-c, c), (c, -c), (c, c) for dim 2."""
     return np.array(list(itertools.product((-c, c), repeat=dim)), np.float32)
-
-
-def head_at_arrival(env):
-    """extra_sums for make_episodes: the receiver's joint angles at the first food arrival (else at the last
-    step), as {"behaviour": [E, 4]} summed over the episode (only one step contributes)."""
-    qadr, length = np.asarray(env.h_qadr), env.episode_steps
-
-    @jax.jit
-    def extra(state, action):
-        total = state.info["eaten_total"].astype(jnp.float32)
-        first = (total > 0) & (total == state.metrics["eaten"])  # all eaten so far were eaten now
-        never = (state.info["step"] == length) & (total == 0)
-        return {"behaviour": state.data.qpos[:, qadr] * (first | never)[:, None]}
-
-    return extra
-
-
-def mean_receiver_action(env):
-    length = env.episode_steps
-
-    @jax.jit
-    def extra(state, action):
-        return {"behaviour": action["human"] / length}
-
-    return extra
-
-
-_BEHAVIOUR = weakref.WeakKeyDictionary()  # env -> (name, fn): one function per env, so one compiled evaluation
-
-
-def behaviour_fn(env):
-    """(name, extra_sums) of the behaviour vector for this env (see the module's docstring)."""
-    if env not in _BEHAVIOUR:
-        if hasattr(env, "h_qadr"):
-            _BEHAVIOUR[env] = "head joint angles at the first food arrival (rad)", head_at_arrival(env)
-        else:
-            _BEHAVIOUR[env] = "receiver's mean action over the episode", mean_receiver_action(env)
-    return _BEHAVIOUR[env]
 
 
 def spread(behaviours) -> dict:
@@ -74,25 +31,24 @@ def spread(behaviours) -> dict:
     return {"diversity": float(np.mean(pairs)), "within": float(within)}
 
 
-def corner_behaviours(episodes: Episodes, run, i: int, styles, num_episodes: int, key, extra) -> np.ndarray:
-    """[K, E, D]: the behaviour vectors of caregiver and receiver seed i of a run at each style."""
-    return np.stack([episodes(run, i, run, i, key, num_episodes, z=z, extra_sums=extra)["behaviour"]
-                     for z in np.asarray(styles)])
-
-
-def diversity_run(episodes: Episodes, cache: ResultCache, run, corner: float, num_episodes: int,
-                  eval_seed: int) -> dict:
-    """Per seed of a run with a latent receiver: its corners' behaviour spread; and over seeds."""
+def requests(run, corner: float, num_episodes: int, eval_seed: int, behaviour: str) -> list[Request]:
+    """One request per seed of a run with a latent receiver: one pairing per corner style."""
     styles = corners(corner, run.learners["human"].latent_dim)
-    name, extra = behaviour_fn(run.env)
-    per_seed = []
+    out = []
     for i in range(run.num_seeds):
-        key = {"kind": "diversity", "run": checkpoint_id(run, i), "corner": corner, "behaviour": name,
+        key = {"kind": "diversity", "run": checkpoint_id(run, i), "corner": corner, "behaviour": behaviour,
                "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
-        per_seed.append(cache.get(key, lambda i=i: spread(corner_behaviours(
-            episodes, run, i, styles, num_episodes, episode_key(eval_seed, i), extra)), about={"run": str(run.dir)}))
-    d = np.array([s["diversity"] for s in per_seed])
-    w = np.array([s["within"] for s in per_seed])
-    return {"method": run.cfg.method, "behaviour": name, "corners": styles, "episodes_per_corner": num_episodes,
-            "per_seed": per_seed, "diversity": float(d.mean()), "diversity_std": float(d.std(ddof=1)) if d.size > 1
-            else float("nan"), "within": float(w.mean())}
+        pairings = [Pairing(run, i, run, i, episode_key(eval_seed, i), z) for z in styles]
+        out.append(Request(key, pairings, lambda outs: spread([o["behaviour"] for o in outs]),
+                           about={"run": str(run.dir)}))
+    return out
+
+
+def assemble(run, results: list[dict], corner: float, num_episodes: int, behaviour: str) -> dict:
+    """Per seed: its corners' behaviour spread; and over seeds."""
+    d = np.array([s["diversity"] for s in results])
+    w = np.array([s["within"] for s in results])
+    return {"method": run.cfg.method, "behaviour": behaviour,
+            "corners": corners(corner, run.learners["human"].latent_dim), "episodes_per_corner": num_episodes,
+            "per_seed": results, "diversity": float(d.mean()),
+            "diversity_std": float(d.std(ddof=1)) if d.size > 1 else float("nan"), "within": float(w.mean())}

@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjx_assist.protocol.api import make_episodes, state_renderer, write_video
-from mjx_assist.protocol.crossplay import episode_key
-from mjx_assist.protocol.episodes import seed_params
+from mjx_assist.evaluation import Pairing, episode_key
+from mjx_assist.protocol.api import Engine, state_renderer, write_video
 from mjx_assist.protocol.files import write_with
 
 
@@ -73,13 +72,9 @@ def audit_heatmap(audit: dict, robot: str, path):
 
 def corner_frames(run, seed: int, styles, key, renderer) -> list[list[np.ndarray]]:
     """[K][T] frames of one episode per style (the same start state for all), drawn by renderer(state)."""
-    fn = make_episodes(run.env, run.learners["robot"], run.learners["human"], 1, deterministic=True)
-    out = []
-    for z in np.asarray(styles):
-        _, states = fn(seed_params(run, "robot", seed), seed_params(run, "human", seed), key, np.asarray(z),
-                       record=True)
-        out.append([np.asarray(renderer(s)) for s in states])
-    return out
+    results = Engine(run.env, 1).run([Pairing(run, seed, run, seed, key, z) for z in np.asarray(styles)],
+                                     record=True)
+    return [[np.asarray(renderer(s)) for s in r["states"]] for r in results]
 
 
 def panel(frames: list[np.ndarray]) -> np.ndarray:

@@ -9,12 +9,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from mjx_assist.evaluation.behaviour import behaviour_fn
 from mjx_assist.protocol import audit as audit_lib
+from mjx_assist.protocol import crossplay
 from mjx_assist.protocol import diversity as diversity_lib
 from mjx_assist.protocol import figures, report
-from mjx_assist.protocol.api import LoadedRun, TrainConfig, train
-from mjx_assist.protocol.crossplay import Population, crossplay_matrix
-from mjx_assist.protocol.episodes import Episodes, ResultCache
+from mjx_assist.protocol.api import Engine, LoadedRun, TrainConfig, train
+from mjx_assist.protocol.cache import Evaluator, ResultCache
 from mjx_assist.protocol.files import write_json, write_text
 from mjx_assist.protocol.plan import (
     CAREGIVER,
@@ -39,11 +40,12 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
     """Train, evaluate and report; returns {"outputs": {name: path}, "plan": [...], "evaluated": n, "reused": n,
     "table": the table's dict}.
 
-    base: the config every run derives from (preset, network and PPO settings); its method, robot, seeds,
-    steps and run dir are the protocol's. env_factory(robot): the env for that robot's runs (the tests' probe
-    env, or the feeding env). train_fn: `train` (tests count its calls). renderer: with figures_on, a
-    callable state -> RGB frame used instead of the MuJoCo renderer (tests). log(str): progress lines.
-    on_evaluated(path): called after each new evaluation is stored."""
+    base: the config every run derives from (preset, network and PPO settings), or base(method) -> config;
+    its method, robot, seeds, steps and run dir are the protocol's. env_factory(robot): the env for that
+    robot's runs (the tests' probe env, or the feeding env). train_fn: `train` (tests count its calls).
+    renderer: with figures_on, a callable state -> RGB frame used instead of the MuJoCo renderer (tests).
+    log(str): progress lines. on_evaluated(path): called after each new evaluation is stored. The tables
+    are written after each robot, so that a long protocol shows its finished robots."""
     plan = plan_runs(spec, base)
     log(describe(plan))
     out = spec.out
@@ -58,40 +60,55 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
     _train_missing(plan, env, train_fn, log)
 
     cache = ResultCache(out, on_evaluated)
-    episodes = Episodes()
-    outputs, matrices, audits, diversity = {}, {}, {}, {}
+    outputs, parts, steps = {}, {"matrices": {}, "audits": {}, "diversity": {}}, {}
+    table = None
     for robot in spec.robots:
-        matrices[robot], audits[robot], diversity[robot], files = _evaluate_robot(
-            spec, robot, plan, env(robot), episodes, cache, figures_on, renderer, log)
+        t0 = time.perf_counter()
+        matrix, audit, diversity, files, trained = _evaluate_robot(spec, robot, plan, env(robot), cache,
+                                                                   figures_on, renderer, log)
+        log(f"protocol: {robot}: evaluated in {time.perf_counter() - t0:.0f} s")
+        parts["matrices"][robot], parts["audits"][robot], parts["diversity"][robot] = matrix, audit, diversity
         outputs.update(files)
+        steps.update(trained)
+        table = _write_tables(spec, plan, steps, parts, outputs)
+        log(f"protocol: wrote {out / 'table.md'} ({', '.join(parts['matrices'])}; {spec.partner_label})")
     log(f"protocol: {cache.computed} evaluations computed, {cache.reused} reused from {cache.dir}")
-    table = _write_tables(spec, plan, matrices, audits, diversity, outputs)
-    log(f"protocol: wrote {out / 'table.md'} ({spec.partner_label})")
     return {"outputs": outputs, "plan": table["runs"], "evaluated": cache.computed, "reused": cache.reused,
             "table": table}
 
 
-def _evaluate_robot(spec, robot, plan, env, episodes, cache, figures_on, renderer, log):
-    """The cross-play matrix, the z audit and the diversity of one robot's runs, and their figures."""
+def _evaluate_robot(spec, robot, plan, env, cache, figures_on, renderer, log):
+    """The cross-play matrix, the z audit and the diversity of one robot's runs, evaluated as one batch,
+    their figures, and the env steps in each run's checkpoint."""
     out, outputs = spec.out, {}
     runs = {r.method: LoadedRun(r.dir, env=env) for r in plan if r.robot == robot and r.role == CAREGIVER}
     partner_run = next(r for r in plan if r.robot == robot and r.role == PARTNER)
-    pop = Population(robot, runs, LoadedRun(partner_run.dir, env=env), spec.partner_label)
-    t0 = time.perf_counter()
-    matrix = crossplay_matrix(pop, episodes, cache, spec.episodes, spec.eval_seed)
-    log(f"protocol: {robot}: cross-play matrix {np.shape(matrix['mean'])} in {time.perf_counter() - t0:.0f} s")
+    pop = crossplay.Population(robot, runs, LoadedRun(partner_run.dir, env=env), spec.partner_label)
+    trained = {str(run.dir): int(run.meta["env_steps"]) for run in (*runs.values(), pop.partners)}
+    latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0}
+    name, behaviour = behaviour_fn(env)
+    engine = Engine(env, spec.episodes, behaviour=behaviour, chunk_envs=spec.chunk_envs)
+    E, seed = spec.episodes, spec.eval_seed
+    groups = {"cross": crossplay.requests(pop, E, seed, spec.matrix),
+              **{("audit", m): audit_lib.requests(run, spec.z_grid, E, seed) for m, run in latent.items()},
+              **{("diversity", m): diversity_lib.requests(run, spec.z_corner, E, seed, name)
+                 for m, run in latent.items()}}
+    flat = [req for reqs in groups.values() for req in reqs]
+    results = Evaluator(engine, cache, log).resolve(flat, f"{robot}: ")
+    answers, k = {}, 0
+    for g, reqs in groups.items():
+        answers[g], k = results[k:k + len(reqs)], k + len(reqs)
+
+    matrix = crossplay.assemble(pop, answers["cross"], E, seed, spec.matrix)
     outputs[f"crossplay_{robot}.png"] = out / f"crossplay_{robot}.png"
     figures.crossplay_heatmap(matrix, outputs[f"crossplay_{robot}.png"])
-
-    latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0}
-    audit = {"runs": {m: audit_lib.audit_run(episodes, cache, run, spec.z_grid, spec.episodes, spec.eval_seed)
-                      for m, run in latent.items()}}
+    audit = {"runs": {m: audit_lib.assemble(run, answers["audit", m], spec.z_grid, E) for m, run in latent.items()}}
     audit["comparisons"] = audit_lib.compare(audit["runs"])
     for m, a in audit["runs"].items():
         if len(a["worst"]["z"]) == 2:  # a heatmap needs two dimensions
             outputs[f"zaudit_{robot}_{m}.png"] = out / f"zaudit_{robot}_{m}.png"
             figures.audit_heatmap(a, robot, outputs[f"zaudit_{robot}_{m}.png"])
-    diversity = {m: diversity_lib.diversity_run(episodes, cache, run, spec.z_corner, spec.episodes, spec.eval_seed)
+    diversity = {m: diversity_lib.assemble(run, answers["diversity", m], spec.z_corner, E, name)
                  for m, run in latent.items()}
     if figures_on:
         for m, run in latent.items():
@@ -100,15 +117,16 @@ def _evaluate_robot(spec, robot, plan, env, episodes, cache, figures_on, rendere
             figures.corner_figures(run, 0, styles, spec.eval_seed, robot, mp4, png, renderer=renderer)
             outputs[mp4.name], outputs[png.name] = mp4, png
             log(f"protocol: wrote {mp4} and {png}")
-    return matrix, audit, diversity, outputs
+    return matrix, audit, diversity, outputs, trained
 
 
-def _write_tables(spec, plan, matrices, audits, diversity, outputs) -> dict:
-    """table.json / table.md and the JSON of every part; returns the table."""
+def _write_tables(spec, plan, steps, parts, outputs) -> dict:
+    """table.json / table.md and the JSON of every part, for the robots evaluated so far; returns the table."""
     out = spec.out
+    matrices, audits, diversity = parts["matrices"], parts["audits"], parts["diversity"]
     partner = {"label": spec.partner_label, "method": spec.partner_method, "seeds": spec.partners,
                "seed": spec.partner_seed, "steps": spec.partner_total_steps, "paper_method": PAPER_PARTNERS}
-    runs_info = [_run_info(r) for r in plan]
+    runs_info = [_run_info(r, steps) for r in plan]
     table = report.build_table(matrices, spec.methods, partner, runs_info, spec.bootstrap_reps, spec.eval_seed)
     table["diversity"] = {r: {m: {k: d[k] for k in ("behaviour", "diversity", "diversity_std", "within", "per_seed")}
                               for m, d in per.items()} for r, per in diversity.items()}
@@ -150,6 +168,8 @@ def _train_missing(plan: list[PlannedRun], env, train_fn, log):
         log(f"protocol: trained {r.dir.name} in {time.perf_counter() - t0:.0f} s")
 
 
-def _run_info(r: PlannedRun) -> dict:
+def _run_info(r: PlannedRun, steps: dict) -> dict:
+    """steps: run dir -> env steps per seed in the checkpoint evaluated (None: not evaluated yet)."""
     return {"role": r.role, "robot": r.robot, "method": r.method, "seed": r.cfg.run.seed, "seeds": r.cfg.run.num_seeds,
-            "env_steps": r.cfg.num_epochs * r.cfg.steps_per_epoch, "dir": str(r.dir)}
+            "env_steps": steps.get(str(r.dir)), "budget_steps": r.cfg.num_epochs * r.cfg.steps_per_epoch,
+            "dir": str(r.dir)}

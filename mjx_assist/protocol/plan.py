@@ -178,7 +178,9 @@ def describe(plan: list[PlannedRun]) -> str:
 
 
 def describe_evaluations(spec: ProtocolSpec) -> str:
-    per_robot = len(spec.methods) * spec.seeds * (len(spec.methods) * spec.seeds + spec.partners)
-    return (f"protocol: evaluations: {per_robot * len(spec.robots)} caregiver-receiver pairings x {spec.episodes} "
-            f"episodes, and per seed of each latent method a {spec.z_grid}^d z grid and the corner styles x "
-            f"{spec.episodes} episodes; cached under {spec.out / 'evals'}")
+    rows = len(spec.methods) * spec.seeds
+    per_robot = rows * (rows + spec.partners) if spec.matrix == "full" else rows * (1 + spec.partners)
+    return (f"protocol: evaluations ({spec.matrix} matrix): {per_robot * len(spec.robots)} caregiver-receiver "
+            f"pairings x {spec.episodes} episodes, and per seed of each latent method a {spec.z_grid}^d z grid and "
+            f"the corner styles x {spec.episodes} episodes, one evaluation program per robot; cached under "
+            f"{spec.out / 'evals'}")

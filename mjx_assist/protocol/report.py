@@ -1,5 +1,7 @@
 """The paper's table from the cross-play matrices (JSON and markdown): mean ± std over caregiver seeds of
-the training and test columns per method and robot, unpaired t-tests, IQM with stratified-bootstrap
+the training and test columns per method and robot (and the std over all episodes, the paper's), a paired
+t-test of training against test (same caregiver seeds, same start states), unpaired t-tests against the
+baseline, IQM with stratified-bootstrap
 intervals; beside it the diversity numbers and the z audit's worst cases."""
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ import numpy as np
 
 from mjx_assist.protocol.api import METHODS
 from mjx_assist.protocol.crossplay import columns
-from mjx_assist.protocol.stats import ALPHA, iqm_ci, mean_std, ttest
+from mjx_assist.protocol.stats import ALPHA, iqm_ci, mean_std, paired_ttest, ttest
 
 COLUMNS = ("train", "test")
 
@@ -42,7 +44,7 @@ def build_table(matrices: dict[str, dict], methods, partner: dict, runs: list[di
                 cell[c] = {**mean_std(col[c]), "std_episodes": float(np.std(col[f"{c}_episodes"])),
                            "seeds": col[c].tolist()}
                 seed_scores[method][c].append(col[c])
-            cell["train_vs_test"] = ttest(col["train"], col["test"])
+            cell["train_vs_test"] = paired_ttest(col["train"], col["test"])
             base = baseline(method)
             if base in methods:
                 cell["vs_baseline"] = {"method": base, **{c: ttest(col[c], per[robot, base][c]) for c in COLUMNS}}
@@ -60,10 +62,10 @@ def build_table(matrices: dict[str, dict], methods, partner: dict, runs: list[di
 
 
 def _cell_text(cell, column, significant_vs_train, significant_vs_base):
+    """mean ± std over episodes (the paper's) [± std over seed means]."""
     v = cell[column]
-    std = "n/a" if v["std"] is None or (isinstance(v["std"], float) and math.isnan(v["std"])) else f"{v['std']:.1f}"
     marks = ("†" if significant_vs_train else "") + ("*" if significant_vs_base else "")
-    return f"{v['mean']:.1f} ± {std}{marks}"
+    return f"{v['mean']:.1f} ± {_num(v['std_episodes'], 1)} [± {_num(v['std'], 1)}]{marks}"
 
 
 def _p(test) -> str:
@@ -83,9 +85,10 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
         f"population ({partner['seeds']} seeds, base seed {partner['seed']}, {partner['steps']:,} steps per seed)"
         + (f"; the paper's are {partner['paper_method']}." if partner["method"] != partner["paper_method"] else "."),
         "",
-        (f"Return per episode, mean ± std over {seeds} caregiver seeds ({table['episodes_per_pairing']} deterministic "
-        "episodes per pairing); each cell is training column / test column. Training: each caregiver with the "
-        "receiver it was trained with. Test: with every partner receiver."),
+        (f"Return per episode over {seeds} caregiver seeds ({table['episodes_per_pairing']} deterministic episodes "
+         "per pairing): mean ± std over all episodes (what the paper reports) [± std over the seeds' means]; "
+         "each cell is training column / test column. Training: each caregiver with the receiver it was "
+         "trained with. Test: with every partner receiver, on the same start states."),
         "",
         "| method | " + " | ".join(robots) + " |",
         "|---|" + "---|" * len(robots),
@@ -99,9 +102,10 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
             te = _cell_text(c, "test", c["train_vs_test"]["significant"], bool(base and base["test"]["significant"]))
             row.append(f"{tr} / {te}")
         lines.append(f"| {m} | " + " | ".join(row) + " |")
-    lines += ["", (f"† the test column differs from the training column; * the column differs from the plain "
-              f"co-optimisation baseline's (ppo-ppo for the PPO methods); unpaired t-tests over seeds, p < "
-              f"{table['alpha']}."), "", "## t-tests (p-values; (s): p < 0.05)", "",
+    lines += ["", (f"† the test column differs from the training column (paired t-test over seeds); * the column "
+              f"differs from the plain co-optimisation baseline's (ppo-ppo for the PPO methods, td3-td3 for the "
+              f"TD3 methods; unpaired t-test over seeds); p < {table['alpha']}."), "",
+              "## t-tests (p-values; (s): p < 0.05)", "",
               "| robot | method | train vs test | vs baseline, train | vs baseline, test |", "|---|---|---|---|---|"]
     for r in robots:
         for m in methods:
@@ -137,15 +141,16 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
                              f"{wc['mean']:.1f} ± {_num(wc['std'], 1)} |")
         comparisons = [(r, c) for r, a in audit.items() for c in a["comparisons"]]
         if comparisons:
-            lines += ["", "| robot | adversarial vs uniform | worst case raised? | p |", "|---|---|---|---|"]
+            lines += ["", "| robot | adversarial vs uniform | verdict (seeds' own worst cases, unpaired t-test) |",
+                      "|---|---|---|"]
             for r, c in comparisons:
-                lines.append(f"| {r} | {c['adversarial']} vs {c['uniform']} | {'yes' if c['raised'] else 'no'} | "
-                             f"{_p(c['ttest'])} |")
-    lines += ["", "## Runs", "", "| role | robot | method | seeds | env steps per seed | run dir |",
+                lines.append(f"| {r} | {c['adversarial']} vs {c['uniform']} | {c['verdict']} |")
+    lines += ["", "## Runs", "", "| role | robot | method | seeds | env steps per seed (checkpoint evaluated) | run dir |",
               "|---|---|---|---|---|---|"]
     for run in table["runs"]:
+        steps = "not evaluated" if run["env_steps"] is None else f"{run['env_steps']:,}"
         lines.append(f"| {run['role']} | {run['robot']} | {run['method']} | {run['seeds']} (base {run['seed']}) | "
-                     f"{run['env_steps']:,} | {run['dir']} |")
+                     f"{steps} | {run['dir']} |")
     return "\n".join(lines) + "\n"
 
 

@@ -44,6 +44,11 @@ class ProtocolSpec:
     """Points per latent dimension of the worst-case-z audit's grid over [-1, 1]^d."""
     z_corner: float = 0.9
     """The diversity measure's and the figures' styles: the corners (±z_corner, ..., ±z_corner)."""
+    matrix: str = "table"
+    """Which cross-play cells to evaluate: "table" (each caregiver seed with its own receiver and every
+    partner: what the table reads) or "full" (also every method's receivers: the population heatmap)."""
+    chunk_envs: int = 16_384
+    """Most envs the evaluation program steps at once (pairings x episodes; larger batches run in chunks)."""
     bootstrap_reps: int = 50_000
     """Resamples of the stratified bootstrap (rliable's default)."""
 
@@ -59,6 +64,9 @@ class ProtocolSpec:
                             *([("steps", self.steps)] if self.steps is not None else []),
                             *([("partner steps", self.partner_steps)] if self.partner_steps is not None else [])):
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
+        _check(self.matrix in ("table", "full"), f"unknown matrix {self.matrix!r}; valid: table, full")
+        _check(isinstance(self.chunk_envs, int) and self.chunk_envs >= 1,
+               f"chunk envs must be an integer of at least 1, got {self.chunk_envs!r}")
         _check(self.z_grid >= 2, f"the z grid needs at least 2 points per dimension, got {self.z_grid}")
         _check(0 < self.z_corner <= 1, f"the corner style must be in (0, 1], got {self.z_corner}")
         # equal base seeds would give the partners the very seeds (keys) of the caregivers' runs

@@ -1,4 +1,5 @@
-"""The paper's statistics (mean ± std over seeds, unpaired t-tests at p < 0.05) and rliable's interquartile
+"""The paper's statistics (mean ± std over seeds, unpaired t-tests at p < 0.05), paired t-tests for matched
+columns, and rliable's interquartile
 mean with stratified-bootstrap confidence intervals (Agarwal et al., NeurIPS 2021).
 
 rliable itself is not used: it needs arch < 8, whose 7.x releases fail to import with pandas 3 (installed
@@ -33,6 +34,24 @@ def ttest(a, b) -> dict:
                 "significant": not same}
     t, p = scipy.stats.ttest_ind(a, b)
     return {"t": float(t), "p": float(p), "significant": bool(p < ALPHA)}
+
+
+def paired_ttest(a, b) -> dict:
+    """Paired t-test (scipy.stats.ttest_rel) of matched scores, e.g. the training and test columns of the
+    same caregiver seeds on the same start states. No spread in the differences: equal samples read
+    p = 1, a constant non-zero difference p = 0."""
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    if a.shape != b.shape:
+        raise ValueError(f"a paired test needs matched samples, got {a.shape} and {b.shape}")
+    if a.size < 2:
+        return {"t": float("nan"), "p": float("nan"), "significant": False, "paired": True}
+    diff = a - b
+    if np.ptp(diff) == 0:
+        same = bool(diff[0] == 0)
+        return {"t": 0.0 if same else float("inf") * np.sign(diff[0]), "p": 1.0 if same else 0.0,
+                "significant": not same, "paired": True}
+    t, p = scipy.stats.ttest_rel(a, b)
+    return {"t": float(t), "p": float(p), "significant": bool(p < ALPHA), "paired": True}
 
 
 def iqm(scores, axis=None):

@@ -1,0 +1,239 @@
+"""The one evaluation program: any set of caregiver-receiver pairings of one env, played as one jitted
+batch of pairings × episodes envs.
+
+A pairing is (caregiver run, seed i, receiver run, seed j, key, styles). Its episodes start from
+`jax.random.split(key_reset, E)` and, unless its styles are given, draw z ~ U(-1, 1)^d from `key_z`
+(`key_reset, key_z, key_act = split(key, 3)`), so pairings that share a key share start states and styles:
+the protocol keys every pairing of caregiver seed i by `episode_key(eval_seed, i)`, which pairs its training
+and test columns and every z of its audit grid on the same start states.
+
+The program: one `vmap(env.reset)` over the batch, one `lax.scan` over the env's episode steps, each agent's
+networks applied to the pairings that use them (the parameters of every seed of every run with the same
+networks stacked into one group and gathered per pairing), one `vmap(env.step)` over the whole batch, and
+the return, each reward term, the behaviour vector and (at the end) task success accumulated in the scan's
+carry. Batches larger than `chunk_envs` run in equal chunks (the last padded), so one program serves them."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_assist.agents.adversary import uniform_latents
+from mjx_assist.agents.methods import METHODS
+from mjx_assist.envs import EPISODE_STEPS
+from mjx_assist.training import EPISODE_TERMS
+
+AGENTS = ("robot", "human")
+
+
+def episode_key(eval_seed: int, caregiver_seed: int):
+    """The key of every pairing of caregiver seed i: its start states and style draws."""
+    return jax.random.fold_in(jax.random.PRNGKey(eval_seed), caregiver_seed)
+
+
+@dataclass(frozen=True, eq=False)
+class Pairing:
+    caregiver: Any
+    """A run (LoadedRun's interface: cfg, learners, params with a leading seed axis) whose robot acts."""
+    i: int
+    """The caregiver's seed."""
+    receiver: Any
+    """The run whose care-receiver acts."""
+    j: int
+    """The receiver's seed."""
+    key: Any
+    """Start states, style draws and (stochastic evaluation) action noise of the pairing's episodes."""
+    z: Any = None
+    """Fixed styles, [d] or one row per episode [E, d]; None: each episode draws z ~ U(-1, 1)^d from the key."""
+
+
+def policy_action(learner, params, obs, z, key, deterministic: bool):
+    """The action an evaluation takes: the policy's mean, or a draw from its exploration distribution (TD3:
+    the mean plus its action noise, clipped to the action box)."""
+    if deterministic:
+        return learner.distribution(params, obs, z)[0]
+    if hasattr(learner, "explore"):
+        return learner.explore(params, obs, z, key, False)
+    return learner.sample(params, obs, z, key)[0]
+
+
+def network_ident(run, agent: str):
+    """What decides an agent's networks (runs with equal idents share a group): the learner and the config
+    parts that size and apply them, conservatively all of a family's settings."""
+    method = METHODS[run.cfg.method]
+    name = method.robot if agent == "robot" else method.human
+    learner = run.learners[agent]
+    family = run.cfg.td3 if method.off_policy else run.cfg.ppo
+    latent = run.cfg.latent if learner.latent_dim else None
+    return type(learner).__qualname__, name, family, latent, run.env.obs_size[agent], run.env.action_size[agent]
+
+
+class Engine:
+    """Evaluates pairings on one env. `run(pairings)` -> one dict per pairing of per-episode numpy arrays:
+    "return", each reward term of the env's metrics, "task_success" (at the end) and, with a behaviour
+    function, "behaviour" [E, D]; with record=True also "states" (episode 0 of the pairing at every step).
+
+    One compiled program per set of network groups and batch size; the parameters are arguments, so the
+    same networks with other weights (another checkpoint, another run) reuse it."""
+
+    def __init__(self, env, episodes: int, deterministic: bool = True, behaviour=None, chunk_envs: int = 16_384):
+        if episodes < 1:
+            raise ValueError(f"episodes must be at least 1, got {episodes}")
+        self.env, self.episodes, self.deterministic = env, episodes, deterministic
+        self.behaviour, self.chunk_envs = behaviour, chunk_envs
+        self.steps = getattr(env, "episode_steps", EPISODE_STEPS)
+        self._programs = {}
+        self.compiles = 0  # programs built (the tests count them)
+
+    # ---------------------------------------------------------------------------------------------- host side
+    def run(self, pairings: list[Pairing], record: bool = False, progress=None) -> list[dict[str, np.ndarray]]:
+        """progress(done_envs, total_envs), after each chunk."""
+        if not pairings:
+            return []
+        for p in pairings:
+            if p.caregiver.cfg.env.robot != p.receiver.cfg.env.robot:
+                raise ValueError(f"receiver run {p.receiver.dir} was trained with {p.receiver.cfg.env.robot}, "
+                                 f"the caregiver {p.caregiver.dir} with {p.caregiver.cfg.env.robot}")
+        groups = {a: _Groups(a) for a in AGENTS}
+        members = [(groups["robot"].add(p.caregiver, p.i), groups["human"].add(p.receiver, p.j)) for p in pairings]
+        z_dim = max([0, *(lrn.latent_dim for lrn in groups["human"].learners)])
+        inputs = [self._inputs(p, z_dim) for p in pairings]
+        arrays = {
+            "robot_group": np.array([m[0][0] for m in members], np.int32),
+            "robot_member": np.array([m[0][1] for m in members], np.int32),
+            "human_group": np.array([m[1][0] for m in members], np.int32),
+            "human_member": np.array([m[1][1] for m in members], np.int32),
+            "resets": np.stack([x[0] for x in inputs]), "z": np.stack([x[1] for x in inputs]),
+            "act_keys": np.stack([x[2] for x in inputs]),
+        }
+        program = self._program(groups, z_dim, record)
+        params = {a: groups[a].stacked() for a in AGENTS}
+        total = len(pairings)
+        per_chunk = min(total, max(1, self.chunk_envs // self.episodes))
+        chunks = math.ceil(total / per_chunk)
+        pad = np.concatenate([np.arange(total), np.full(chunks * per_chunk - total, total - 1)])
+        outs = []
+        for c in range(chunks):
+            idx = pad[c * per_chunk:(c + 1) * per_chunk]
+            out = program(params["robot"], params["human"], {k: jnp.asarray(v[idx]) for k, v in arrays.items()})
+            outs.append(jax.device_get(out))
+            if progress is not None:
+                progress(min((c + 1) * per_chunk, total) * self.episodes, total * self.episodes)
+        sums = {name: np.concatenate([o[name] for o in outs]) for name in outs[0] if name != "states"}
+        results = [{name: v[k] for name, v in sums.items()} for k in range(total)]
+        if record:  # [T, P, ...] per chunk: episode 0 of each pairing at every step
+            states = jax.tree.map(lambda *x: np.concatenate(x, axis=1), *[o["states"] for o in outs])
+            for k, r in enumerate(results):
+                r["states"] = [jax.tree.map(lambda x, k=k, t=t: x[t, k], states) for t in range(self.steps)]
+        return results
+
+    def _inputs(self, p: Pairing, z_dim: int):
+        key_reset, key_z, key_act = jax.random.split(p.key, 3)
+        resets = np.asarray(jax.random.split(key_reset, self.episodes))
+        d = p.receiver.learners["human"].latent_dim
+        if p.z is None:
+            z = np.asarray(uniform_latents(key_z, (self.episodes, d)), np.float32)
+        else:
+            z = np.broadcast_to(np.asarray(p.z, np.float32), (self.episodes, d))
+        z = np.concatenate([z, np.zeros((self.episodes, z_dim - d), np.float32)], axis=1)
+        return resets, z, np.asarray(key_act)
+
+    # -------------------------------------------------------------------------------------------- the program
+    def _program(self, groups: dict, z_dim: int, record: bool):
+        ident = (groups["robot"].idents, groups["human"].idents, z_dim, record)
+        if ident not in self._programs:
+            self._programs[ident] = jax.jit(self._make_program(groups["robot"].learners,
+                                                               groups["human"].learners, record))
+            self.compiles += 1
+        return self._programs[ident]
+
+    def _make_program(self, robot_learners, human_learners, record: bool):
+        env, steps, deterministic, behaviour = self.env, self.steps, self.deterministic, self.behaviour
+        reset, step = jax.vmap(env.reset), jax.vmap(env.step)
+
+        def gather(group_params, member):
+            # each pairing's own seed of every group (indices of other groups are clipped, then masked away)
+            return [jax.tree.map(lambda x: x[jnp.clip(member, 0, x.shape[0] - 1)], p) for p in group_params]
+
+        def act(learners, params, group, obs, z, keys):
+            """obs [P, E, o], z [P, E, d], keys [P] -> actions [P, E, a] of each pairing's own networks."""
+            out = None
+            for g, (lrn, p) in enumerate(zip(learners, params)):
+                a = jax.vmap(lambda pp, o, zz, k, lrn=lrn: policy_action(lrn, pp, o, zz, k, deterministic))(
+                    p, obs, z[..., :lrn.latent_dim], keys)
+                out = a if out is None else jnp.where((group == g)[:, None, None], a, out)
+            return out
+
+        def program(params_r, params_h, x):
+            pairs, episodes = x["resets"].shape[:2]
+            flat = lambda v: v.reshape(pairs * episodes, *v.shape[2:])
+            split = lambda v: v.reshape(pairs, episodes, *v.shape[1:])
+            p_r, p_h = gather(params_r, x["robot_member"]), gather(params_h, x["human_member"])
+            no_z = jnp.zeros((pairs, episodes, 0))
+            state = reset(flat(x["resets"]))
+
+            def body(carry, t):
+                state, sums = carry
+                keys = jax.vmap(lambda k: jax.random.split(jax.random.fold_in(k, t)))(x["act_keys"])
+                action = {
+                    "robot": flat(act(robot_learners, p_r, x["robot_group"], split(state.obs["robot"]), no_z,
+                                      keys[:, 0])),
+                    "human": flat(act(human_learners, p_h, x["human_group"], split(state.obs["human"]), x["z"],
+                                      keys[:, 1])),
+                }
+                state = step(state, action)
+                new = {"return": state.reward, **{k: state.metrics[k] for k in sums if k in state.metrics}}
+                if behaviour is not None:
+                    new.update(behaviour(state, action))
+                sums = {k: v + new[k] for k, v in sums.items()}
+                frame = jax.tree.map(lambda v: split(v)[:, 0], state) if record else None
+                return (state, sums), frame
+
+            n = pairs * episodes
+            zeros = {"return": jnp.zeros(n), **{k: jnp.zeros(n) for k in EPISODE_TERMS if k in state.metrics}}
+            if behaviour is not None:
+                act0 = {a: jnp.zeros((n, env.action_size[a])) for a in AGENTS}
+                zeros.update(jax.tree.map(lambda s: jnp.zeros(s.shape, jnp.float32),
+                                          jax.eval_shape(behaviour, state, act0)))
+            (state, sums), frames = jax.lax.scan(body, (state, zeros), jnp.arange(steps))
+            sums["task_success"] = state.info["task_success"].astype(jnp.float32)
+            out = {k: split(v) for k, v in sums.items()}
+            if record:
+                out["states"] = frames
+            return out
+
+        return program
+
+
+class _Groups:
+    """One agent's network groups: each group stacks the seeds of every run with the same networks."""
+
+    def __init__(self, agent: str):
+        self.agent = agent
+        self.idents, self.learners, self._runs, self._offsets = (), [], [], {}
+
+    def add(self, run, seed: int) -> tuple[int, int]:
+        """(group, member) of a run's seed, adding the run to its group."""
+        if not 0 <= seed < run.cfg.run.num_seeds:
+            raise ValueError(f"{run.dir} has {run.cfg.run.num_seeds} seeds, asked for seed {seed}")
+        if id(run) not in self._offsets:
+            ident = network_ident(run, self.agent)
+            if ident not in self.idents:
+                self.idents += (ident,)
+                self.learners.append(run.learners[self.agent])
+                self._runs.append([])
+            g = self.idents.index(ident)
+            offset = sum(r.cfg.run.num_seeds for r in self._runs[g])
+            self._runs[g].append(run)
+            self._offsets[id(run)] = (g, offset)
+        g, offset = self._offsets[id(run)]
+        return g, offset + seed
+
+    def stacked(self) -> list:
+        return [jax.tree.map(lambda *x: jnp.concatenate(x), *[r.params[self.agent] for r in runs])
+                for runs in self._runs]

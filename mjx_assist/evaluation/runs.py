@@ -1,0 +1,68 @@
+"""A trained run's config, learners and policy parameters, reloaded from its newest checkpoint."""
+
+from __future__ import annotations
+
+import hashlib
+import pathlib
+
+import jax
+import numpy as np
+
+from mjx_assist.agents.methods import make_learners
+from mjx_assist.envs import make_env
+from mjx_assist.training import checkpoint as ckpt_lib
+
+
+class LoadedRun:
+    """A run's config, learners and policy parameters (leading seed axis) from its latest checkpoint."""
+
+    def __init__(self, run_dir, env=None):
+        self.dir = pathlib.Path(run_dir)
+        if not self.dir.is_dir():
+            raise ckpt_lib.CheckpointError(f"no run directory {run_dir}")
+        self.cfg = ckpt_lib.read_config(self.dir)
+        # a shared env serves only a run that observes as it does (the checkpoint holds both agents' inputs);
+        # an env that names no robot (the tests' probe task) is the caller's choice
+        wanted = (self.cfg.env.robot, self.cfg.env.robot_angles)
+        if env is None or (getattr(env, "robot", wanted[0]), getattr(env, "robot_angles", wanted[1])) != wanted:
+            env = make_env(self.cfg.env.robot, human=self.cfg.env.human, robot_angles=self.cfg.env.robot_angles)
+        self.env = env
+        self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
+        like = jax.eval_shape(self._init_policies)
+        store = ckpt_lib.Checkpoints(self.dir)
+        try:
+            self.params, self.meta = store.restore_policies(like)
+        except ckpt_lib.CheckpointError as e:
+            # no silent fallback: results must belong to the checkpoint they are reported for
+            if str(e).startswith("cannot read") and len(store.steps()) > 1:
+                e = ckpt_lib.CheckpointError(f"{e} (train.py --resume {run_dir} sets it aside and trains again "
+                                             "from the newest readable checkpoint)")
+            raise e from None
+        finally:
+            store.close()
+
+    def _init_policies(self):
+        keys = jax.random.split(jax.random.PRNGKey(0), self.cfg.run.num_seeds)
+        return {a: jax.vmap(lrn.init)(keys).params for a, lrn in self.learners.items()}
+
+    @property
+    def num_seeds(self):
+        return self.cfg.run.num_seeds
+
+
+def seed_params(run, agent: str, seed: int):
+    return jax.tree.map(lambda x: x[seed], run.params[agent])
+
+
+def checkpoint_id(run, seed: int) -> dict:
+    """What identifies the policies of one seed of a run: a hash of their parameters, with the run's
+    config (less where it lives and how it was sharded) and checkpoint epoch for the reader. A run that is
+    moved or renamed keeps its results; one trained anew differently does not."""
+    cfg = run.cfg.with_run(run_dir="", devices=1, keep_checkpoints=1)
+    digest = hashlib.sha1()
+    for agent in sorted(run.params):
+        for leaf in jax.tree.leaves(seed_params(run, agent, seed)):
+            digest.update(np.ascontiguousarray(np.asarray(leaf)).tobytes())
+    return {"params": digest.hexdigest()[:20], "config": hashlib.sha1(cfg.to_json().encode()).hexdigest()[:16],
+            "method": run.cfg.method, "seed": seed, "epoch": int(run.meta["epoch"]),
+            "env_steps": int(run.meta["env_steps"])}
