@@ -41,6 +41,9 @@ def parse(argv=None):
                    help="most envs the evaluation program steps at once (default 16384)")
     p.add_argument("--figures", action="store_true", help="also render stills and an MP4 of the corner styles")
     p.add_argument("--dry-run", action="store_true", help="print the plan and stop")
+    p.add_argument("--only-run", type=int, metavar="K",
+                   help="train only run K of the plan (0-based, as --dry-run lists them) and stop: spreads the "
+                   "runs over processes or machines; the full command then finds them done")
     args = p.parse_args(argv)
     try:
         spec = ProtocolSpec(robots=tuple(args.robots), methods=tuple(args.methods), seeds=args.seeds, seed=args.seed,
@@ -71,6 +74,16 @@ def main(argv=None):
         if args.dry_run:
             print(describe(plan_runs(spec, base)))
             print(describe_evaluations(spec))
+            return
+        if args.only_run is not None:
+            from mjx_assist.protocol.pipeline import train_one
+
+            plan = plan_runs(spec, base)
+            if not 0 <= args.only_run < len(plan):
+                raise ValueError(f"--only-run {args.only_run}: the plan has runs 0 to {len(plan) - 1}")
+            env_cfg = base(spec.methods[0]).env
+            train_one(plan[args.only_run], make_env(plan[args.only_run].robot, human=env_cfg.human,
+                                                    robot_angles=env_cfg.robot_angles))
             return
         env_cfg = base(spec.methods[0]).env  # human mode and angle form: the preset's, shared by every method
 

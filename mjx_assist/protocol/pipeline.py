@@ -149,6 +149,12 @@ def _write_tables(spec, plan, steps, parts, outputs) -> dict:
     return table
 
 
+def train_one(r: PlannedRun, env, train_fn=train, log=_stderr):
+    """Train (or resume) one planned run; nothing when it is done."""
+    if r.status != "done":
+        _train_missing([r], lambda robot: env, train_fn, log)
+
+
 def _train_missing(plan: list[PlannedRun], env, train_fn, log):
     todo = [r for r in plan if r.status != "done"]
     for k, r in enumerate(todo, 1):
