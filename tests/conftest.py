@@ -43,7 +43,13 @@ def compiled(robot, human="active") -> Compiled:
     return _cache[(robot, human)]
 
 
-@pytest.fixture(scope="session", params=sorted(ROBOTS))
+# Jaco by default; the other robots differ only in their scene and run with `-m robots` (pyproject.toml
+# deselects them otherwise: each robot compiles its own reset and step).
+DEFAULT_ROBOT = "jaco"
+ROBOT_PARAMS = [pytest.param(r, marks=() if r == DEFAULT_ROBOT else pytest.mark.robots) for r in sorted(ROBOTS)]
+
+
+@pytest.fixture(scope="session", params=ROBOT_PARAMS)
 def robot_env(request) -> Compiled:
     return compiled(request.param)
 
