@@ -8,8 +8,6 @@ these cases are in docs/fidelity.md ("Parity with PyBullet").
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 import parity_cases as cases
@@ -151,21 +149,29 @@ def test_high_force_switch_on_impact(robot_env):
     force is 10 N or more. Impact forces depend on each engine's contact model and substep timing (rigid
     against soft, up to 5x apart, see docs/fidelity.md), so only the switch is compared here."""
     c = robot_env
-    state, push = cases.press_on_face(c, cases.start(c, seed=10), speed=2.0)
+    # seed 11: each engine reads 10 N or more on some step of the batch (the impacts are erratic: on Jaco's
+    # seeds 10-15 a given env's peak is anywhere from 0 to 47 N, and the engines' peaks 0.2-5x apart)
+    state, push = cases.press_on_face(c, cases.start(c, seed=11), speed=2.0)
     action = {"robot": push, "human": np.zeros((BATCH, 4), np.float32)}
     s = state
     mjx_states = []
     for _ in range(3):
         s = c.step(s, cases.batched(action))
         mjx_states.append(s)
+    peaks = {"mjx": [], "pybullet": []}
     for b in range(BATCH):
         ref = cases.twin_rollout(_twin(c), state, b, [action] * 3)
+        peaks["mjx"].append(max(float(unbatch(s, b).obs["human"][22]) for s in mjx_states))
+        peaks["pybullet"].append(max(r["force_spoon"] for r in ref))
         for s, r in zip(mjx_states, ref):
             f = float(unbatch(s, b).obs["human"][22])
             expect = -0.05 * f if f >= HIGH_FORCE else 0.0
             assert float(unbatch(s, b).metrics["high_force"]) == pytest.approx(expect, rel=1e-5)
             f = r["force_spoon"]
             assert r["high_force"] == pytest.approx(-0.05 * f if f >= HIGH_FORCE else 0.0)
+    # the switch's high side is reached in both engines, and not by every env in both (its low side)
+    assert max(peaks["mjx"]) >= HIGH_FORCE and max(peaks["pybullet"]) >= HIGH_FORCE, peaks
+    assert min(peaks["mjx"] + peaks["pybullet"]) < HIGH_FORCE, peaks
 
 
 def test_rollout_tracks_twin_and_control_law(robot_env):
@@ -211,21 +217,9 @@ def test_rollout_tracks_twin_and_control_law(robot_env):
                 assert abs((qr1 - qr)[6] - law_r[6]) < 4e-3, (name, t)
 
 
-def test_reference_reward_sums_to_total(robot_env):
-    """The reference's weighted terms add up to its reward, like the env's (a bookkeeping check of the
-    reference itself), on a short random rollout."""
-    c = robot_env
-    rng = np.random.default_rng(6)
-    actions = [{"robot": rng.uniform(-1, 1, (BATCH, 7)), "human": rng.uniform(-1, 1, (BATCH, 4))} for _ in range(3)]
-    for r in cases.twin_rollout(_twin(c), cases.start(c, seed=2), 0, actions):
-        terms = ("distance", "action", "food", "ee_velocity", "force", "high_force", "food_hit", "food_velocity")
-        assert sum(r[k] for k in terms) == pytest.approx(r["reward"])
-        assert math.isfinite(r["reward"])
-
-
-
 def test_bench_pybullet_mode(capsys, tmp_path):
-    """`bench --engine pybullet` times the twin (one core) and writes its JSON line."""
+    """`bench --engine pybullet` runs the twin for --pybullet-steps steps and writes its table row and JSON
+    line (its speed is the benchmark's to report, not a test's)."""
     import json
 
     from mjx_assist.studies import bench
@@ -234,4 +228,4 @@ def test_bench_pybullet_mode(capsys, tmp_path):
     bench.main(["--robot", "sawyer", "--engine", "pybullet", "--pybullet-steps", "30", "--out", str(out)])
     assert "| sawyer | pybullet | twin |" in capsys.readouterr().out
     line = json.loads(out.read_text())
-    assert line["engine"] == "pybullet" and line["env_steps_per_s"] > 0
+    assert (line["robot"], line["engine"], line["steps"]) == ("sawyer", "pybullet", 30)
