@@ -3,9 +3,10 @@
 What compiles, to keep CPU time down: the single-env Gymnasium tests share one jitted reset/step per person
 mode (gym_env.jitted_env), on Jaco: FeedingJaco-v1 (robot only, still person) and FeedingJacoHuman-v1 (both
 agents) cover both code paths of the wrappers, and check_env runs on those two; the other robots differ only
-in their scene, which the resolve test builds for every id without compiling. The vector env and the JaxMARL
-adapter run batches of 2 and are compared with conftest's compiled Jaco env (batch 2), which test_env uses too.
-"""
+in their scene, which the resolve test builds for every id without compiling. The wrappers are compared with
+conftest's compiled Jaco envs (batch 2, the programs test_env compiles, so the compilation cache holds them),
+not with their own jitted functions. The IPPO learner runs on the adapter around the probe task, whose
+optimum is known."""
 
 from __future__ import annotations
 
@@ -18,7 +19,8 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 import pytest
-from conftest import BATCH
+from conftest import BATCH, compiled
+from probe_env import LENGTH, ProbeEnv
 
 from mjx_assist import ENV_IDS, make_env
 from mjx_assist.envs import resolve_env
@@ -26,7 +28,7 @@ from mjx_assist.envs import resolve_env
 gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env
 
-from mjx_assist.integrations.gym_env import FeedingGymEnv, jitted_env
+from mjx_assist.integrations.gym_env import FeedingGymEnv
 from mjx_assist.integrations.jaxmarl_env import FeedingMARL
 
 ROBOT_ONLY, TWO_AGENTS = "FeedingJaco-v1", "FeedingJacoHuman-v1"
@@ -133,36 +135,40 @@ def test_check_env_passes(env_id):
 @pytest.mark.parametrize("env_id", [ROBOT_ONLY, TWO_AGENTS])
 def test_gym_rollout_equals_native(env_id):
     """reset(seed=s) is env.reset(PRNGKey(s)); each step is env.step on the same actions; later unseeded resets
-    use fold_in(PRNGKey(s), n)."""
+    use fold_in(PRNGKey(s), n). The native side is conftest's batched program (another compilation than the
+    wrapper's own single-env one), both envs of the batch given the wrapper's key."""
     env = gym.make(f"mjx_assist/{env_id}")
-    native = jitted_env(*resolve_env(env_id))  # jax.jit(env.reset), jax.jit(env.step) of the same FeedingEnv
-    agents = ["robot"] if resolve_env(env_id)[1] == "static" else ["robot", "human"]
+    robot, human = resolve_env(env_id)
+    native = compiled(robot, human)
+    agents = ["robot"] if human == "static" else ["robot", "human"]
+    both = lambda key: jnp.stack([key] * BATCH)
+    tol = {"rtol": 1e-4, "atol": 1e-4}  # single and batched programs round float32 differently
 
     def same_obs(obs, state):
-        want = {a: np.asarray(state.obs[a]) for a in agents}
         got = {"robot": obs} if len(agents) == 1 else obs
-        assert set(got) == set(want)
+        assert set(got) == set(agents)
         for a in agents:
             assert got[a].dtype == np.float32
-            np.testing.assert_array_equal(got[a], want[a])
+            for b in range(BATCH):
+                np.testing.assert_allclose(got[a], np.asarray(state.obs[a][b]), **tol)
 
     obs, _ = env.reset(seed=7)
-    state = native.reset(jax.random.PRNGKey(7))
+    state = native.reset(both(jax.random.PRNGKey(7)))
     same_obs(obs, state)
     for t in range(3):
         action = _native_action(env_id, t)
         obs, reward, terminated, truncated, info = env.step(_as_wrapper_action(env_id, action))
-        state = native.step(state, action)
+        state = native.step(state, jax.tree.map(lambda x: np.stack([x] * BATCH), action))
         same_obs(obs, state)
-        assert reward == float(state.reward) and isinstance(reward, float)
+        assert isinstance(reward, float) and reward == pytest.approx(float(state.reward[0]), **tol)
         assert terminated is False and truncated is False
         assert info["task_success"] == 0.0
         for k, v in state.metrics.items():
-            assert info[k] == float(v)
-    assert sum(info[k] for k in ("distance", "action", "food")) != 0.0  # the terms are there, not zeros
+            assert info[k] == pytest.approx(float(v[0]), **tol), k
+    assert info["distance"] < -0.05 and info["action"] < 0.0  # the terms are there, not zeros
     for n in (1, 2):
         obs, _ = env.reset()
-        same_obs(obs, native.reset(jax.random.fold_in(jax.random.PRNGKey(7), n)))
+        same_obs(obs, native.reset(both(jax.random.fold_in(jax.random.PRNGKey(7), n))))
 
 
 def test_gym_episode_truncates_at_step_200_and_never_terminates():
@@ -398,15 +404,20 @@ def ippo(env, reset, step, key, num_envs=BATCH, horizon=8, iterations=2, epochs=
     return params, history
 
 
-def test_ippo_loop_on_the_adapter_improves_its_objective(marl):
-    env, reset, step = marl
-    params, history = ippo(env, reset, step, jax.random.PRNGKey(8))
-    assert len(history) == 2
-    for record in history:
-        for agent in ("robot", "human"):
-            (s0, v0), (s1, v1) = record[agent]["before"], record[agent]["after"]
-            assert np.isfinite([s0, v0, s1, v1, record[agent]["return"]]).all()
-            assert float(s1) > float(s0) + 1e-3  # the clipped surrogate rises on the collected batch
-            assert float(v1) < float(v0)  # and the value fit improves
-    for agent in ("robot", "human"):
-        assert float(jnp.abs(params[agent]["w"]).max()) > 0  # the policies moved
+class _ProbeFeeding(ProbeEnv):
+    """The probe task (tests/probe_env.py) where the adapter expects a FeedingEnv: its optimum is known."""
+
+    human_active, robot = True, "jaco"
+
+
+def test_ippo_loop_on_the_adapter_learns_the_probe_optimum():
+    """The IPPO learner, through the adapter's reset, step and auto-reset, finds the probe's optimum: the
+    caregiver's mean action goes from 0 to 0.5 and the return from about -15 to near 0 (no MJX: cheap)."""
+    env = FeedingMARL(_ProbeFeeding())
+    reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
+    params, history = ippo(env, reset, step, jax.random.PRNGKey(8), num_envs=16, horizon=LENGTH, iterations=20)
+    first, last = history[0]["robot"]["return"], history[-1]["robot"]["return"]
+    assert first < -10 and last > -3, (first, last)
+    p = params["robot"]
+    mean = np.asarray(jnp.array([0.5, 0.0, 0.0]) @ p["w"] + p["b"])  # mid-episode, no noise
+    np.testing.assert_allclose(mean, 0.5, atol=0.15)
