@@ -67,6 +67,7 @@ def test_distal_joint_step_response(robot_env):
         # the person's head_x too, unless the episode drew tremor or the joint is near its limit
         h = np.asarray(s.data.qpos[:, c.env.h_qadr[1]])
         free = (np.asarray(s.info["impairment"]) != 3) & (np.asarray(s.info["human_hi"][:, 1]) - h0 > 0.1)
+        assert free.any(), "pick a seed where some env's head_x is free to move"
         np.testing.assert_allclose((h - prev_h)[free], 0.0297, atol=0.003)
         prev_q, prev_h = q, h
 
@@ -255,7 +256,8 @@ def test_spoon_pressed_on_face_gives_force(jaco):
     state = state.replace(data=state.data.replace(qpos=qpos))
     out = c.step(state, c.zeros())
     f_spoon = np.asarray(out.obs["robot"][:, 24])
-    # the face may push the spoon out before the last substep, whose contacts the force reads
+    # the face may push the spoon out before the last substep, whose contacts the force reads: over seeds
+    # 10-21 at most one env of the two reads a force (seed 10: env 1), so this stays a check on one env
     assert (f_spoon[inside] > 0).any(), f_spoon
     assert (f_spoon[~inside] == 0).all(), f_spoon
     np.testing.assert_allclose(np.asarray(out.obs["human"][:, 22]), f_spoon)
@@ -388,12 +390,18 @@ def test_vmapped_batch_matches_single_envs(jaco):
         np.testing.assert_allclose(np.asarray(batched.obs["robot"][b]), np.asarray(s.obs["robot"]), atol=1e-4)
 
 
-def test_same_seed_same_result(jaco):
-    a = jaco.step(jaco.start(seed=14), jaco.zeros())
-    b = jaco.step(jaco.start(seed=14), jaco.zeros())
-    np.testing.assert_array_equal(np.asarray(a.data.qpos), np.asarray(b.data.qpos))
-    c = jaco.start(seed=15)
-    assert not np.array_equal(np.asarray(a.info["human_target"]), np.asarray(c.info["human_target"]))
+def test_each_env_depends_on_its_own_key_only(jaco):
+    """An env's reset and step depend on its key alone, not on its place in the batch or on its neighbour:
+    the batch reset from keys (a, b) is the one from (b, a) swapped, and so is one step of it; different
+    keys draw different episodes."""
+    keys = jax.random.split(jax.random.PRNGKey(14), BATCH)
+    a = jaco.step(jaco.reset(keys), jaco.zeros())
+    b = jaco.step(jaco.reset(keys[::-1]), jaco.zeros())
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y)[::-1])
+    for x in (a.info["human_target"], a.data.qpos):
+        x = np.asarray(x)
+        assert not np.allclose(x[0], x[1])
 
 
 def test_bad_actions_and_names(jaco):
@@ -423,22 +431,31 @@ def test_static_human_ignores_human_action():
     np.testing.assert_allclose(np.asarray(state.metrics["action"]), 0.0)
 
 
-def test_auto_reset_restarts_finished_episodes(jaco):
+def test_auto_reset_restarts_finished_episodes_from_their_own_keys():
+    """The learner sees the finishing step's done and reward; the finished envs then start over from a reset
+    with the key fold_in(key, step) of their finished state, the others carry on. On the probe task, whose
+    observations are drawn from the episode's key (the wrapper is env-agnostic; the training tests run it on
+    the feeding env)."""
+    from probe_env import LENGTH, ProbeEnv
+
     from mjx_assist.envs.wrappers import BatchedAutoReset
 
-    env = BatchedAutoReset(jaco.env)
-    step = jax.jit(env.step)
-    state = jaco.start(seed=18)
-    # jump to the last step of the episode
-    state = state.replace(info={**state.info, "step": jnp.full((BATCH,), EPISODE_STEPS - 1, jnp.int32)})
-    first_obs = np.asarray(state.obs["robot"])
-    out = step(state, jaco.zeros())
-    assert bool(out.done.all())  # the learner still sees this step's done and reward
-    assert (np.asarray(out.info["step"]) == 0).all()  # but the envs have restarted
-    assert (np.asarray(out.info["food_status"]) == 0).all()
-    assert not np.allclose(np.asarray(out.obs["robot"]), first_obs)
-    nxt = step(out, jaco.zeros())
-    assert not bool(nxt.done.any()) and (np.asarray(nxt.info["step"]) == 1).all()
+    probe = ProbeEnv()
+    env = BatchedAutoReset(probe)
+    keys = jax.random.split(jax.random.PRNGKey(18), 3)
+    state = env.reset(keys)
+    state = state.replace(info={**state.info, "step": jnp.array([LENGTH - 1, 3, LENGTH - 1], jnp.int32)})
+    action = {"robot": jnp.full((3, 2), 0.2), "human": jnp.zeros((3, 2))}
+    out = jax.jit(env.step)(state, action)
+    stepped = jax.vmap(probe.step)(state, action)
+    np.testing.assert_array_equal(np.asarray(out.done), [True, False, True])
+    np.testing.assert_allclose(np.asarray(out.reward), np.asarray(stepped.reward))
+    np.testing.assert_array_equal(np.asarray(out.info["step"]), [0, 4, 0])
+    fresh = jax.vmap(probe.reset)(jax.vmap(jax.random.fold_in)(keys, jnp.full(3, LENGTH)))
+    for b, source in ((0, fresh), (1, stepped), (2, fresh)):
+        np.testing.assert_allclose(np.asarray(out.obs["robot"][b]), np.asarray(source.obs["robot"][b]), atol=1e-6)
+        np.testing.assert_array_equal(np.asarray(out.info["key"][b]), np.asarray(source.info["key"][b]))
+    assert not np.allclose(np.asarray(fresh.obs["robot"][0]), np.asarray(jax.vmap(probe.reset)(keys).obs["robot"][0]))
 
 
 def test_render_frame(jaco):
