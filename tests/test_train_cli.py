@@ -1,13 +1,16 @@
-"""train.py and eval.py on the feeding env with a tiny budget: every method, eval on its checkpoint,
-resume equal to an uninterrupted run, cross-play, and one-line errors for bad input.
+"""train.py and eval.py with a tiny budget. On the feeding env, through the scripts: one PPO-family and one
+TD3-family method trained and evaluated, cross-play both ways, and a resumed run equal to an uninterrupted
+one. In this process, on the probe task (tests/probe_env.py): the other methods through the same main()
+functions, and the one-line errors for bad input (one of them through a process too).
 
-The runs start as parallel processes (the CPU path spends its time compiling) and share the tests' JAX
-compilation cache, so identical programs (a resumed run, eval of two methods with the same receiver
-networks) compile once.
+The feeding-env runs start as parallel processes (the CPU path spends its time compiling) and share the
+tests' JAX compilation cache, so identical programs (the resumed run, the evaluations' env step) compile once.
 """
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 import json
 import os
 import shutil
@@ -15,8 +18,11 @@ import subprocess
 import sys
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
+from conftest import compiled
+from probe_env import ProbeEnv
 
 from mjx_assist.agents.methods import METHODS
 
@@ -24,6 +30,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TINY = ("--robot", "jaco", "--preset", "paper", "--num-envs", "2", "--steps-per-env", "10")
 # TD3 with a tiny budget: learning starts at once, on small batches
 TINY_TD3 = ("--start-steps", "10", "--update-after", "10", "--batch-size", "8", "--replay-size", "100")
+# one method of each family on the feeding env; the others' plumbing is the same code, run on the probe task
+PPO, TD3 = "ppo-lppo-adv", "td3-ltd3"
+TERMS = ("distance", "action", "food", "ee_velocity", "force", "high_force", "food_hit", "food_velocity")
 
 
 def tiny(method):
@@ -42,150 +51,245 @@ def finish(proc, timeout=1500):
     return out, err
 
 
+def script(name):
+    """train.py or eval.py as a module of this process."""
+    spec = importlib.util.spec_from_file_location(f"{name}_cli", os.path.join(ROOT, f"{name}.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """One trained run (2 epochs of 20 steps) per method with its eval.json; then the adversarial run resumed
-    to 4 epochs beside an uninterrupted 4-epoch run, and a cross-play evaluation. Ordered so that every
-    program compiles once: the later phases reuse the compilation cache."""
+    """A PPO and a TD3 run (2 epochs of 20 steps) with their eval.json and the two cross-play pairings; then a
+    copy of the PPO run resumed to 4 epochs beside an uninterrupted 4-epoch run. Each phase waits for the one
+    before (no process reads a run directory another writes), ordered so that every program compiles once."""
+    from mjx_assist.training.checkpoint import read_config, write_config
+
     base = tmp_path_factory.mktemp("cli")
-    dirs = {m: base / m for m in METHODS}
-    # the PPO methods, then the TD3 ones: six real-env compiles at once on a 2-core machine take too long each
-    for family in (False, True):
-        procs = [start("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d))
-                 for m, d in dirs.items() if METHODS[m].off_policy == family]
-        for p in procs:
-            finish(p)
+    dirs = {m: base / m for m in (PPO, TD3)}
     outputs = {}
-    # ppo-lppo and ppo-lppo-adv evaluate with the same networks: one compile serves both; and one evaluation
-    # alone first, so that the others read its env step from the cache instead of all compiling it at once
-    evals = {m: ("eval.py", "--checkpoint", str(dirs[m]), "--episodes", "2") for m in METHODS if m != "ppo-lppo-adv"}
-    # cross-play across the families: a PPO caregiver with an LTD3 receiver, and a TD3 one with an LPPO one
-    evals["ppo+ltd3"] = ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["td3-ltd3"]),
-                         "--episodes", "2", "--z", "0.5", "0.5", "--json", str(base / "ppo+ltd3.json"))
-    evals["td3+lppo"] = ("eval.py", "--checkpoint", str(dirs["td3-td3"]), "--receiver", str(dirs["ppo-lppo"]),
-                         "--episodes", "2", "--json", str(base / "td3+lppo.json"))
     phases = [
-        {"ppo-ppo": evals.pop("ppo-ppo")},
-        evals,
-        {"ppo-lppo-adv": ("eval.py", "--checkpoint", str(dirs["ppo-lppo-adv"]), "--episodes", "2"),
-         "cross": ("eval.py", "--checkpoint", str(dirs["ppo-ppo"]), "--receiver", str(dirs["ppo-lppo"]),
-                   "--episodes", "2", "--z", "0.9", "-0.9", "--json", str(base / "cross.json"),
-                   "--video", str(base / "cross.mp4")),
-         "resume": ("train.py", "--resume", str(dirs["ppo-lppo-adv"]), "--total-steps", "80"),
-         "full": ("train.py", *TINY, "--method", "ppo-lppo-adv", "--total-steps", "80", "--run-dir", str(base / "full"))},
+        {m: ("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()},
+        # one evaluation alone first, so that the others read its env step from the cache
+        {PPO: ("eval.py", "--checkpoint", str(dirs[PPO]), "--episodes", "2")},
+        {TD3: ("eval.py", "--checkpoint", str(dirs[TD3]), "--episodes", "2"),
+         "ppo+td3": ("eval.py", "--checkpoint", str(dirs[PPO]), "--receiver", str(dirs[TD3]), "--episodes", "2",
+                     "--z", "0.9", "-0.9", "--json", str(base / "ppo+td3.json"), "--video", str(base / "cross.mp4")),
+         "td3+ppo": ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
+                     "--json", str(base / "td3+ppo.json"))},
+        {"resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80"),
+         "full": ("train.py", *TINY, "--method", PPO, "--total-steps", "80", "--run-dir", str(base / "full"))},
     ]
-    for phase in phases:
+    for i, phase in enumerate(phases):
+        if i == len(phases) - 1:  # the run to resume: a copy (config.json names its directory)
+            shutil.copytree(dirs[PPO], base / "cut")
+            write_config(base / "cut", read_config(dirs[PPO]).with_run(run_dir=str(base / "cut")))
         procs = {k: start(*cmd) for k, cmd in phase.items()}
         for k, p in procs.items():
             outputs[k] = finish(p)[0]
     return base, dirs, outputs
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
-def test_cli_trains_each_method_and_eval_reads_its_checkpoint(runs, method):
+def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
+    """Mean return of seed 0's deterministic policies over `episodes` episodes, rolled out here with
+    conftest's compiled env (not eval.py's code): the keys eval.py documents, fold_in(PRNGKey(seed), 0)
+    split into reset, z and action keys."""
+    from mjx_assist.agents.adversary import uniform_latents
+    from mjx_assist.evaluate import LoadedRun
+
+    caregiver = LoadedRun(caregiver_dir)
+    receiver = LoadedRun(receiver_dir)
+    robot, human = caregiver.learners["robot"], receiver.learners["human"]
+    p_r = jax.tree.map(lambda x: x[0], caregiver.params["robot"])
+    p_h = jax.tree.map(lambda x: x[0], receiver.params["human"])
+    key_reset, key_z, _ = jax.random.split(jax.random.fold_in(jax.random.PRNGKey(seed), 0), 3)
+    z = (uniform_latents(key_z, (episodes, human.latent_dim)) if z is None
+         else jnp.broadcast_to(jnp.asarray(z, jnp.float32), (episodes, human.latent_dim)))
+    act = jax.jit(lambda obs: {"robot": robot.distribution(p_r, obs["robot"], jnp.zeros((episodes, 0)))[0],
+                               "human": human.distribution(p_h, obs["human"], z)[0]})
+    env = compiled("jaco")
+    state = env.reset(jax.random.split(key_reset, episodes))
+    total = 0.0
+    for _ in range(env.env.episode_steps):
+        state = env.step(state, act(state.obs))
+        total = total + state.reward
+    return float(jnp.mean(total))
+
+
+@pytest.mark.parametrize("method", [PPO, TD3])
+def test_train_and_eval_on_the_feeding_env(runs, method):
     _, dirs, outputs = runs
     d = dirs[method]
-    assert (d / "checkpoints" / "4" if method == "ppo-lppo-adv" else d / "checkpoints" / "2").is_dir()
-    assert (d / "config.json").is_file() and (d / "learning_curve.png").is_file()
+    assert sorted(os.listdir(d / "checkpoints")) == ["2"]
+    config = json.loads((d / "config.json").read_text())
+    assert config["method"] == method and config["env"]["robot"] == "jaco" and config["run"]["num_envs"] == 2
+    if METHODS[method].off_policy:
+        assert config["td3"]["batch_size"] == 8 and config["td3"]["replay_size"] == 100
+    assert (d / "learning_curve.png").stat().st_size > 1000
     rows = (d / "metrics.csv").read_text().splitlines()
-    assert rows[0].startswith("epoch,env_steps,seed") and len(rows) == (5 if method == "ppo-lppo-adv" else 3)
+    assert rows[0].startswith("epoch,env_steps,seed") and [r.split(",")[:2] for r in rows[1:]] == [["1", "20"], ["2", "40"]]
     summary = json.loads((d / "eval.json").read_text())
-    assert summary["method"] == method and summary["env_steps"] == 40 and summary["episodes_per_seed"] == 2
+    assert (summary["method"], summary["receiver_method"]) == (method, method)
+    assert summary["env_steps"] == 40 and summary["episodes_per_seed"] == 2 and len(summary["seed_means"]) == 1
     mean = summary["mean"]
     # the episode sums add up to the return, as the env's metrics do per step
-    terms = ("distance", "action", "food", "ee_velocity", "force", "high_force", "food_hit", "food_velocity")
-    assert sum(mean[t] for t in terms) == pytest.approx(mean["return"], rel=1e-4)
-    assert -400 < mean["return"] < 0
-    assert "return" in outputs[method] and "±" in outputs[method]
+    assert sum(mean[t] for t in TERMS) == pytest.approx(mean["return"], rel=1e-4)
+    assert f"{mean['return']:9.3f}" in outputs[method] and "±" in outputs[method]
 
 
-def test_resume_matches_uninterrupted_and_cross_play(runs):
+def test_eval_returns_match_an_own_rollout_of_the_checkpoints(runs):
+    """eval.py's returns, own pairings and cross-play (with a fixed and with drawn latents), are those of the
+    checkpoints' policies rolled out here: it evaluates the networks it was pointed at."""
     base, dirs, _ = runs
-    cut, full = dirs["ppo-lppo-adv"], base / "full"
+    cases = [(dirs[TD3] / "eval.json", dirs[TD3], dirs[TD3], None),
+             (base / "ppo+td3.json", dirs[PPO], dirs[TD3], (0.9, -0.9)),
+             (base / "td3+ppo.json", dirs[TD3], dirs[PPO], None)]
+    returns = []
+    for path, caregiver, receiver, z in cases:
+        summary = json.loads(path.read_text())
+        assert (summary["checkpoint"], summary["receiver"]) == (str(caregiver), str(receiver))
+        assert summary["z"] == (None if z is None else list(z))
+        # 200 steps of contact dynamics from policy means that two programs round differently: 1e-3
+        assert summary["mean"]["return"] == pytest.approx(own_rollout_return(caregiver, receiver, z), rel=1e-3)
+        returns.append(summary["mean"]["return"])
+    # the pairings give other episodes (a receiver argument that was ignored would repeat the own pairing)
+    assert len(set(returns)) == 3, returns
+    assert (base / "cross.mp4").stat().st_size > 10_000  # 200 rendered frames of the first episode
+
+
+def test_resume_matches_uninterrupted(runs):
+    base, dirs, _ = runs
+    cut, full = base / "cut", base / "full"
+    assert sorted(os.listdir(cut / "checkpoints")) == ["2", "4"]
     strip = lambda p: [r.split(",")[:3] + r.split(",")[4:] for r in p.read_text().splitlines()]
     a, b = strip(cut / "metrics.csv"), strip(full / "metrics.csv")
     assert len(a) == 5 and a == b  # every metric of all 4 epochs, bit for bit (steps/s aside)
+    assert strip(dirs[PPO] / "metrics.csv") == a[:3]  # the original was left alone
 
     from mjx_assist.evaluate import LoadedRun
 
     run_a, run_b = LoadedRun(cut), LoadedRun(full)
     assert run_a.meta["epoch"] == run_b.meta["epoch"] == 4
-    for x, y in zip(jax.tree.leaves(run_a.params), jax.tree.leaves(run_b.params)):
+    for x, y in zip(jax.tree.leaves(run_a.params), jax.tree.leaves(run_b.params), strict=True):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
-
-    cross = json.loads((base / "cross.json").read_text())
-    assert cross["method"] == "ppo-ppo" and cross["receiver_method"] == "ppo-lppo" and cross["z"] == [0.9, -0.9]
-    assert (base / "cross.mp4").stat().st_size > 10_000  # 200 rendered frames of the first episode
-    for name, caregiver, receiver in (("ppo+ltd3", "ppo-ppo", "td3-ltd3"), ("td3+lppo", "td3-td3", "ppo-lppo")):
-        pair = json.loads((base / f"{name}.json").read_text())
-        assert (pair["method"], pair["receiver_method"]) == (caregiver, receiver)
-        assert -400 < pair["mean"]["return"] < 0
-        # not the caregiver's own pairing: its own receiver gives other episodes
-        assert pair["mean"]["return"] != json.loads((dirs[caregiver] / "eval.json").read_text())["mean"]["return"]
+    # and it trained on: epoch 4's policies are not epoch 2's
+    before = LoadedRun(dirs[PPO]).params
+    assert any(not np.array_equal(np.asarray(x), np.asarray(y))
+               for x, y in zip(jax.tree.leaves(before), jax.tree.leaves(run_a.params), strict=True))
 
 
-@pytest.mark.parametrize(
-    "script, args, message",
-    [
-        ("train.py", ("--robot", "kuka"), "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
-        ("train.py", ("--method", "sac"),
-         "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv, td3-td3, td3-ltd3, td3-ltd3-adv"),
-        ("train.py", ("--method", "ppo-ppo", "--batch-size", "8"), "--batch-size applies to the TD3 methods"),
-        ("train.py", ("--method", "td3-td3", "--replay-size", "10"), "exceed td3.replay_size (10)"),
-        ("train.py", ("--preset", "slow"), "unknown preset 'slow'; valid: fast, paper"),
-        ("train.py", ("--robot-angles", "polar"), "unknown robot-angles 'polar'; valid: wrapped, sincos"),
-        ("train.py", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),
-        ("train.py", ("--resume", "/nonexistent/run"), "/nonexistent/run is not a run directory"),
-        ("eval.py", ("--checkpoint", "/nonexistent/run"), "no run directory /nonexistent/run"),
-        ("train.py", ("--coordinator", "localhost:1"), "--coordinator needs --num-processes and --process-id"),
-        ("train.py", ("--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"),
-         "--process-id must be in [0, 2)"),
-    ],
-)
-def test_bad_input_gives_one_line_error(script, args, message):
-    p = start(script, *args)
+# ------------------------------------------------------------------------------- in this process, probe task
+@pytest.fixture
+def on_probe(monkeypatch):
+    """train.py's and eval.py's main() on the probe task instead of the feeding env."""
+    import mjx_assist.evaluate
+    import mjx_assist.training
+
+    monkeypatch.setattr(mjx_assist.training, "train", functools.partial(mjx_assist.training.train, env=ProbeEnv()))
+    monkeypatch.setattr(mjx_assist.evaluate, "make_env", lambda *a, **k: ProbeEnv())
+    return script("train"), script("eval")
+
+
+@pytest.mark.parametrize("method", sorted(set(METHODS) - {PPO, TD3}))
+def test_other_methods_through_main_on_the_probe(on_probe, tmp_path, capsys, method):
+    train_cli, eval_cli = on_probe
+    d = tmp_path / method
+    train_cli.main([*tiny(method), "--method", method, "--total-steps", "40", "--run-dir", str(d)])
+    out = json.loads(capsys.readouterr().out.splitlines()[0])
+    assert out == {"run_dir": str(d), "checkpoint": str(d / "checkpoints" / "2"), "epochs": 2}
+    config = json.loads((d / "config.json").read_text())
+    assert config["method"] == method and config["run"]["steps_per_env"] == 10
+    if METHODS[method].off_policy:
+        assert (config["td3"]["start_steps"], config["td3"]["batch_size"]) == (10, 8)
+    eval_cli.main(["--checkpoint", str(d), "--episodes", "3"])
+    summary = json.loads((d / "eval.json").read_text())
+    assert summary["method"] == method and summary["episodes_per_seed"] == 3 and summary["env_steps"] == 40
+    # the probe's per-step reward is -|a - 0.5|^2 - effort: 10 steps of a near-zero initial policy
+    assert -6.0 < summary["mean"]["return"] < -4.0, summary["mean"]["return"]
+
+    # an existing run is never overwritten
+    before = (d / "metrics.csv").read_text()
+    with pytest.raises(SystemExit) as stop:
+        train_cli.main([*tiny(method), "--method", method, "--total-steps", "40", "--run-dir", str(d)])
+    assert stop.value.code == (f"train.py: error: {d} already holds a run; resume it (--resume {d}) or choose "
+                               "another run dir")
+    assert (d / "metrics.csv").read_text() == before
+
+
+BAD_INPUT = [
+    ("train", ("--robot", "kuka"), "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
+    ("train", ("--method", "sac"),
+     "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv, td3-td3, td3-ltd3, td3-ltd3-adv"),
+    ("train", ("--method", "ppo-ppo", "--batch-size", "8"), "--batch-size applies to the TD3 methods, not ppo-ppo"),
+    ("train", ("--method", "td3-td3", "--replay-size", "10"), "an epoch's 8192 transitions exceed td3.replay_size (10)"),
+    ("train", ("--preset", "slow"), "unknown preset 'slow'; valid: fast, paper"),
+    ("train", ("--robot-angles", "polar"), "unknown robot-angles 'polar'; valid: wrapped, sincos"),
+    ("train", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),
+    ("train", ("--resume", "/nonexistent/run"), "/nonexistent/run is not a run directory (no config.json)"),
+    ("eval", ("--checkpoint", "/nonexistent/run"), "no run directory /nonexistent/run"),
+    ("eval", ("--checkpoint", "/nonexistent/run", "--episodes", "0"), "--episodes must be at least 1"),
+    ("train", ("--coordinator", "localhost:1"), "--coordinator needs --num-processes and --process-id"),
+    ("train", ("--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"),
+     "--process-id must be in [0, 2)"),
+]
+
+
+def one_line_error(capsys, name, call):
+    """Runs call(), which must stop with argparse's exit status 2; returns stderr's error line, checking that
+    it is the last line and that no traceback came before it."""
+    with pytest.raises(SystemExit) as stop:
+        call()
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"{name}: error: "), err
+    return last.removeprefix(f"{name}: error: ")
+
+
+@pytest.mark.parametrize("name, args, message", BAD_INPUT)
+def test_bad_input_gives_one_line_error(capsys, monkeypatch, name, args, message):
+    cli = script(name)
+    monkeypatch.setattr(sys, "argv", [f"{name}.py"])  # argparse names the program after argv[0]
+    assert one_line_error(capsys, f"{name}.py", lambda: cli.main(list(args))) == message
+
+
+def test_bad_input_through_the_process():
+    """The same error from a process: exit status 2, the usage and one error line, no traceback."""
+    p = start("train.py", "--robot", "kuka")
     _, err = p.communicate(timeout=300)
     assert p.returncode == 2, err[-2000:]
-    assert message in err and "Traceback" not in err
+    assert err.splitlines()[0].startswith("usage: train.py") and "Traceback" not in err
+    assert err.splitlines()[-1] == "train.py: error: unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"
 
 
 def test_distributed_without_a_cluster_gives_one_line_error():
     p = start("train.py", "--distributed", "--total-steps", "100")
     _, err = p.communicate(timeout=300)
     assert p.returncode == 1, err[-2000:]
-    assert "train.py: error: cannot join a multi-host run: coordinator_address should be defined" in err
+    assert err.splitlines()[-1] == "train.py: error: cannot join a multi-host run: coordinator_address should be defined."
     assert "Traceback" not in err
 
 
-def test_existing_run_is_not_overwritten_and_corrupt_checkpoint_is_reported(runs, tmp_path):
-    _, dirs, _ = runs
-    d = dirs["ppo-ppo"]
-    before = (d / "metrics.csv").read_text()
-    p = start("train.py", *TINY, "--method", "ppo-ppo", "--total-steps", "40", "--run-dir", str(d))
-    _, err = p.communicate(timeout=300)
-    assert p.returncode != 0 and "already holds a run" in err and "Traceback" not in err
-    assert (d / "metrics.csv").read_text() == before
-
-    broken = tmp_path / "broken"
-    (broken / "checkpoints" / "2").mkdir(parents=True)
-    (broken / "config.json").write_text((d / "config.json").read_text())
-    (broken / "checkpoints" / "2" / "policies").write_text("not a checkpoint")
-    p = start("eval.py", "--checkpoint", str(broken))
-    _, err = p.communicate(timeout=300)
-    assert p.returncode == 2 and "checkpoint" in err and "Traceback" not in err, err[-2000:]
-
-
-def test_eval_names_a_truncated_checkpoint(runs, tmp_path):
+def test_eval_names_a_corrupt_or_truncated_checkpoint(runs, tmp_path, capsys, monkeypatch):
     """eval.py stops with one line naming the checkpoint it cannot read, rather than evaluating an older one."""
     _, dirs, _ = runs
+    eval_cli = script("eval")
+    monkeypatch.setattr(sys, "argv", ["eval.py"])
+    broken = tmp_path / "broken"
+    (broken / "checkpoints" / "2").mkdir(parents=True)
+    (broken / "config.json").write_text((dirs[PPO] / "config.json").read_text())
+    (broken / "checkpoints" / "2" / "policies").write_text("not a checkpoint")
+    line = one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(broken)]))
+    assert line.startswith(f"cannot read checkpoint {broken}/checkpoints/2: "), line
+
     cut = tmp_path / "cut"
-    shutil.copytree(dirs["ppo-lppo-adv"], cut)  # checkpoints 2 and 4 (resumed)
-    files = [f for f in (cut / "checkpoints" / "4" / "policies").rglob("*") if f.is_file() and f.parent.name == "d"]
+    shutil.copytree(dirs[PPO], cut)
+    files = [f for f in (cut / "checkpoints" / "2" / "policies").rglob("*") if f.is_file() and f.parent.name == "d"]
     biggest = max(files, key=lambda f: f.stat().st_size)
     os.truncate(biggest, biggest.stat().st_size // 2)
-    p = start("eval.py", "--checkpoint", str(cut), "--episodes", "2")
-    _, err = p.communicate(timeout=300)
-    assert p.returncode == 2 and "Traceback" not in err, err[-2000:]
-    line = next(x for x in err.splitlines() if x.startswith("eval.py: error: "))
-    assert line.startswith(f"eval.py: error: cannot read checkpoint {cut}/checkpoints/4: ")
-    assert line.endswith(f"(train.py --resume {cut} sets it aside and trains again from the newest readable checkpoint)")
+    line = one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(cut), "--episodes", "2"]))
+    assert line.startswith(f"cannot read checkpoint {cut}/checkpoints/2: "), line
+    assert line.endswith(f"(train.py --resume {cut} sets it aside and trains again from the newest readable "
+                         "checkpoint)")
