@@ -205,8 +205,9 @@ def test_other_methods_through_main_on_the_probe(on_probe, tmp_path, capsys, met
     eval_cli.main(["--checkpoint", str(d), "--episodes", "3"])
     summary = json.loads((d / "eval.json").read_text())
     assert summary["method"] == method and summary["episodes_per_seed"] == 3 and summary["env_steps"] == 40
-    # the probe's per-step reward is -|a - 0.5|^2 - effort: 10 steps of a near-zero initial policy
-    assert -6.0 < summary["mean"]["return"] < -4.0, summary["mean"]["return"]
+    # the probe's per-step reward is -|a - 0.5|^2 - effort: the initial policies' near-zero means read about
+    # -5 over 10 steps, and 2 epochs move them toward 0.5 (measured: -3.4 for the PPO methods, -1.4 for TD3)
+    assert -4.5 < summary["mean"]["return"] < 0.0, summary["mean"]["return"]
 
     # an existing run is never overwritten
     before = (d / "metrics.csv").read_text()
