@@ -96,7 +96,7 @@ def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
     conftest's compiled env (not eval.py's code): the keys eval.py documents, fold_in(PRNGKey(seed), 0)
     split into reset, z and action keys."""
     from mjx_assist.agents.adversary import uniform_latents
-    from mjx_assist.evaluate import LoadedRun
+    from mjx_assist.evaluation import LoadedRun
 
     caregiver = LoadedRun(caregiver_dir)
     receiver = LoadedRun(receiver_dir)
@@ -167,7 +167,7 @@ def test_resume_matches_uninterrupted(runs):
     assert len(a) == 5 and a == b  # every metric of all 4 epochs, bit for bit (steps/s aside)
     assert strip(dirs[PPO] / "metrics.csv") == a[:3]  # the original was left alone
 
-    from mjx_assist.evaluate import LoadedRun
+    from mjx_assist.evaluation import LoadedRun
 
     run_a, run_b = LoadedRun(cut), LoadedRun(full)
     assert run_a.meta["epoch"] == run_b.meta["epoch"] == 4
@@ -183,11 +183,11 @@ def test_resume_matches_uninterrupted(runs):
 @pytest.fixture
 def on_probe(monkeypatch):
     """train.py's and eval.py's main() on the probe task instead of the feeding env."""
-    import mjx_assist.evaluate
+    import mjx_assist.evaluation.runs
     import mjx_assist.training
 
     monkeypatch.setattr(mjx_assist.training, "train", functools.partial(mjx_assist.training.train, env=ProbeEnv()))
-    monkeypatch.setattr(mjx_assist.evaluate, "make_env", lambda *a, **k: ProbeEnv())
+    monkeypatch.setattr(mjx_assist.evaluation.runs, "make_env", lambda *a, **k: ProbeEnv())
     return script("train"), script("eval")
 
 
