@@ -50,7 +50,12 @@ def parse(argv=None):
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
     p.add_argument("--num-envs", type=int, help="parallel envs per seed; default from the preset")
     p.add_argument("--steps-per-env", type=int, help="steps per env per epoch; default from the preset")
-    p.add_argument("--checkpoint-every", type=int, help="epochs between checkpoints; default from the preset")
+    p.add_argument("--checkpoint-every", type=int, help="epochs between checkpoints of the policies (what eval.py "
+                   "reads); default from the preset")
+    p.add_argument("--full-checkpoint-every", type=int,
+                   help="epochs between full checkpoints (the whole training state, replay buffers included, what "
+                   "--resume needs; the final one is always full), a multiple of --checkpoint-every (also with "
+                   "--resume); default: every checkpoint, every 10th for the TD3 methods")
     p.add_argument("--keep-checkpoints", type=int,
                    help="newest checkpoints kept, the final one among them (also with --resume); default 3")
     p.add_argument("--devices", type=int, help="devices to shard the envs over (0: all visible); default 1")
@@ -76,6 +81,8 @@ def parse(argv=None):
                 cfg = cfg.with_run(devices=args.devices)
             if args.keep_checkpoints is not None:
                 cfg = cfg.with_run(keep_checkpoints=args.keep_checkpoints)
+            if args.full_checkpoint_every is not None:
+                cfg = cfg.with_run(full_checkpoint_every=args.full_checkpoint_every)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                    ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES),
@@ -84,7 +91,8 @@ def parse(argv=None):
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
                                  ("num_envs", args.num_envs), ("steps_per_env", args.steps_per_env),
-                                 ("checkpoint_every", args.checkpoint_every), ("devices", args.devices),
+                                 ("checkpoint_every", args.checkpoint_every),
+                                 ("full_checkpoint_every", args.full_checkpoint_every), ("devices", args.devices),
                                  ("keep_checkpoints", args.keep_checkpoints))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"

@@ -159,10 +159,18 @@ class RunConfig:
     log_every: int = 1
     """Epochs per jitted call; metrics and progress are reported after each call."""
     checkpoint_every: int = 10
-    """Epochs between checkpoints (a final one is always written); a multiple of log_every."""
+    """Epochs between checkpoints (a final one is always written); a multiple of log_every. A checkpoint
+    holds the policies (what evaluation reads); those that `full_checkpoint_every` picks hold the whole
+    training state too."""
+    full_checkpoint_every: int | None = None
+    """Epochs between full checkpoints, those a run resumes from (the whole training state: parameters,
+    optimiser states, envs, keys and the TD3 methods' replay buffers); a multiple of checkpoint_every.
+    None: every checkpoint is full. The final checkpoint is always full. The TD3 presets write the policies
+    often and the state rarely: their buffers make a full checkpoint about 0.45 GB per Jaco seed."""
     keep_checkpoints: int = 3
-    """Newest checkpoints kept (older ones are deleted once a newer one is complete); the final checkpoint is
-    the newest, so it is always kept."""
+    """Newest checkpoints kept (older ones are deleted once a newer one is complete), and beyond them the
+    newest full checkpoint, which a resume needs; the final checkpoint is the newest and full, so it is
+    always kept."""
     devices: int = 1
     """Devices to shard the environments over (data parallel); 0 = all visible, which in a multi-host run
     (train.py --distributed) means every host's. num_envs must be a multiple of it."""
@@ -236,6 +244,10 @@ class TrainConfig:
                f"run.num_envs ({r.num_envs}) must be a multiple of run.devices ({r.devices})")
         _check(r.checkpoint_every % r.log_every == 0,
                f"run.checkpoint_every ({r.checkpoint_every}) must be a multiple of run.log_every ({r.log_every})")
+        full = r.full_checkpoint_every
+        _check(full is None or (isinstance(full, int) and full >= 1 and full % r.checkpoint_every == 0),
+               f"run.full_checkpoint_every must be None or a positive multiple of run.checkpoint_every "
+               f"({r.checkpoint_every}), got {full!r}")
 
     # ------------------------------------------------------------------------------------- derived sizes
     @property
@@ -245,6 +257,15 @@ class TrainConfig:
     @property
     def num_epochs(self) -> int:
         return -(-self.run.total_steps // self.steps_per_epoch)
+
+    @property
+    def full_checkpoint_every(self) -> int:
+        """Epochs between full checkpoints (run.full_checkpoint_every, None resolved)."""
+        return self.run.full_checkpoint_every or self.run.checkpoint_every
+
+    def is_full_checkpoint(self, epoch: int) -> bool:
+        """Whether the checkpoint written after `epoch` epochs holds the whole training state."""
+        return epoch % self.full_checkpoint_every == 0 or epoch >= self.num_epochs
 
     @property
     def updates_per_epoch(self) -> int:
@@ -273,6 +294,8 @@ class TrainConfig:
             else:  # thousands of envs: batches of 1024, one update per 128 transitions (8 samples each)
                 run_kw = {"num_envs": 1024, "steps_per_env": 8, **run_kw}
                 overrides.setdefault("td3", TD3Config(batch_size=1024, update_ratio=1 / 128))
+            # the policies at every checkpoint, the replay buffers (GBs at 5 seeds) at every tenth
+            run_kw.setdefault("full_checkpoint_every", 10 * run_kw.get("checkpoint_every", RunConfig.checkpoint_every))
         elif name == "paper":
             # one episode per env and epoch, as Spinning Up's single env collects 20 whole episodes
             run_kw = {"num_envs": 20, "steps_per_env": EPISODE_STEPS, "checkpoint_every": 50,

@@ -1,9 +1,14 @@
 """TD3 and LTD3: the pieces (target smoothing, delayed actor, replay ring, information weights, the
-posterior, the Q-based adversary) and whole runs on the probe task (learning, checkpoints, resume)."""
+posterior, the Q-based adversary) and whole runs on the probe task (learning, checkpoints of the policies and
+of the full state, resume)."""
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import importlib.util
+import os
+import pathlib
 
 import jax
 import jax.numpy as jnp
@@ -16,8 +21,11 @@ from mjx_assist.agents import replay
 from mjx_assist.agents.adversary import worst_candidates
 from mjx_assist.agents.td3 import TD3Learner, info_weights, smoothed_target_action
 from mjx_assist.config import TD3Config, TrainConfig
+from mjx_assist.evaluate import LoadedRun
 from mjx_assist.training import make_trainer, train
-from mjx_assist.training.checkpoint import Checkpoints
+from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config, write_config
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 SMALL = TD3Config(hidden=(64, 64), posterior_hidden=(64, 64), batch_size=64, update_ratio=0.25, replay_size=2000,
                   start_steps=320, update_after=160)
@@ -216,3 +224,134 @@ def test_td3_presets_follow_spinning_up_and_the_paper():
         TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(replay_size=100))
     with pytest.raises(ValueError, match="td3.policy_delay must be an integer"):
         TrainConfig(method="td3-td3", td3=TD3Config(policy_delay=0))
+
+
+
+# ------------------------------------------------------------------------- policies often, state rarely
+def kinds(run_dir):
+    """[(epoch, full)] of the complete checkpoints in run_dir, oldest first."""
+    d = pathlib.Path(run_dir) / "checkpoints"
+    steps = sorted(int(p.name) for p in d.iterdir() if p.name.isdigit())
+    return [(s, (d / str(s) / "carry").is_dir()) for s in steps]
+
+
+def cadence_cfg(tmp_path, name):
+    """7 epochs, a checkpoint of the policies after each, the full state every third and at the end."""
+    return probe_cfg(tmp_path, name, method="td3-ltd3-adv", total_steps=16 * 10 * 7, checkpoint_every=1,
+                     full_checkpoint_every=3, keep_checkpoints=2)
+
+
+class Interrupt(Exception):
+    pass
+
+
+@pytest.fixture(scope="module")
+def cadence(tmp_path_factory):
+    """An uninterrupted run: the checkpoints after each epoch, and the policies eval reads after epoch 5."""
+    base = tmp_path_factory.mktemp("cadence")
+    cfg = cadence_cfg(base, "full")
+    seen, at5 = [], {}
+
+    def progress(steps, metrics):
+        seen.append(kinds(cfg.run.run_dir))
+        if steps == 5 * cfg.steps_per_epoch:
+            run = LoadedRun(cfg.run.run_dir, env=ProbeEnv())
+            at5.update(params=run.params, meta=run.meta)
+
+    out = train(cfg, env=ProbeEnv(), progress_fn=progress)
+    return base, cfg, out, seen, at5
+
+
+def test_policies_every_checkpoint_state_at_its_cadence_and_at_the_end(cadence):
+    _, cfg, out, seen, at5 = cadence
+    F, P = True, False
+    # keep 2: the newest two, and beyond them the newest full one (epoch 3 while 4 and 5 hold policies only)
+    assert seen == [[(1, P)], [(1, P), (2, P)], [(2, P), (3, F)], [(3, F), (4, P)], [(3, F), (4, P), (5, P)],
+                    [(5, P), (6, F)], [(6, F), (7, F)]]
+    assert out["checkpoint"].endswith("checkpoints/7")
+    # eval reads a policies-only checkpoint when it is the newest
+    assert at5["meta"]["epoch"] == 5 and at5["meta"]["full"] is False
+    assert set(at5["params"]) == {"robot", "human"} and "info" in at5["params"]["human"]
+    assert [cfg.is_full_checkpoint(e) for e in range(1, 8)] == [False, False, True, False, False, True, True]
+
+
+def test_resume_from_the_last_full_checkpoint_equals_the_uninterrupted_run(cadence, capsys):
+    base, cfg, full, _, at5 = cadence
+    cut = cadence_cfg(base, "cut")
+
+    def stop_after_5(steps, metrics):
+        if steps == 5 * cut.steps_per_epoch:
+            raise Interrupt  # like Ctrl-C after the checkpoint of epoch 5, two epochs after the full one
+
+    with pytest.raises(Interrupt):
+        train(cut, env=ProbeEnv(), progress_fn=stop_after_5)
+    assert kinds(cut.run.run_dir) == [(3, True), (4, False), (5, False)]
+    run = LoadedRun(cut.run.run_dir, env=ProbeEnv())  # what eval.py reads: the newest, policies only
+    assert run.meta["epoch"] == 5
+    for x, y in zip(jax.tree.leaves(run.params), jax.tree.leaves(at5["params"])):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+
+    trainer = make_trainer(cfg, ProbeEnv())
+    like = jax.eval_shape(trainer._init, 0)
+    store = Checkpoints(cut.run.run_dir)
+    with pytest.raises(CheckpointError, match=r"^checkpoint .*/cut/checkpoints/5 holds the policies only, not the "
+                                              r"training state$"):
+        store.restore(like, step=5)
+    assert int(store.restore(like).epoch) == 3  # the newest full one
+    store.close()
+
+    # a copy without its full checkpoint cannot be resumed
+    lost = base / "lost"
+    os.makedirs(lost / "checkpoints")
+    for s in (4, 5):
+        os.rename(pathlib.Path(cut.run.run_dir) / "checkpoints" / str(s), lost / "checkpoints" / str(s))
+    write_config(lost, read_config(cut.run.run_dir).with_run(run_dir=str(lost)))
+    with pytest.raises(ValueError, match=rf"^no full checkpoint in {lost} to resume from$"):
+        train(cut.with_run(run_dir=str(lost)), env=ProbeEnv(), resume=True)
+    for s in (4, 5):
+        os.rename(lost / "checkpoints" / str(s), pathlib.Path(cut.run.run_dir) / "checkpoints" / str(s))
+
+    capsys.readouterr()
+    resumed = train(cut, env=ProbeEnv(), resume=True)
+    err = capsys.readouterr().err
+    assert (f"resuming from {cut.run.run_dir}/checkpoints/3, the newest full checkpoint: deleted the policies-only "
+            "checkpoints 4, 5, which the resumed run writes again") in err
+    assert resumed["epochs"] == 7 and kinds(cut.run.run_dir) == [(6, True), (7, True)]
+    a, b = Checkpoints(full["run_dir"]).restore(like), Checkpoints(resumed["run_dir"]).restore(like)
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    strip = lambda d: [r[:3] + r[4:] for r in csv.reader((pathlib.Path(d) / "metrics.csv").read_text().splitlines())]
+    assert strip(full["run_dir"]) == strip(resumed["run_dir"])
+
+
+def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
+    assert TrainConfig.preset("fast", method="td3-td3").run.full_checkpoint_every == 100  # every 10th checkpoint
+    assert TrainConfig.preset("fast", method="td3-td3", checkpoint_every=4).run.full_checkpoint_every == 40
+    assert TrainConfig.preset("paper", method="td3-ltd3").run.full_checkpoint_every == 10_000
+    assert TrainConfig.preset("fast").run.full_checkpoint_every is None  # PPO: every checkpoint is full
+    fast = TrainConfig.preset("fast", method="td3-td3")  # 245 epochs: full at 100, 200 and the last
+    assert [e for e in range(10, 246, 10) if fast.is_full_checkpoint(e)] == [100, 200]
+    assert fast.num_epochs == 245 and fast.is_full_checkpoint(245)
+    for bad in (15, 0, 2.5):
+        with pytest.raises(ValueError, match=r"^run.full_checkpoint_every must be None or a positive multiple of "
+                                             rf"run.checkpoint_every \(10\), got {bad}$"):
+            TrainConfig.preset("fast", method="td3-td3", full_checkpoint_every=bad)
+    # a config.json written before the field existed: every checkpoint was full
+    old = fast.to_json().replace('"full_checkpoint_every": 100,', "")
+    assert "full_checkpoint_every" not in old and TrainConfig.from_json(old).run.full_checkpoint_every is None
+
+    spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
+    cli = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cli)
+    cfg, _, _ = cli.parse(["--method", "td3-td3", "--checkpoint-every", "5", "--full-checkpoint-every", "50",
+                           "--run-dir", str(tmp_path / "run")])
+    assert (cfg.run.checkpoint_every, cfg.run.full_checkpoint_every) == (5, 50)
+    write_config(tmp_path / "run", cfg)
+    cfg, resume, _ = cli.parse(["--resume", str(tmp_path / "run"), "--full-checkpoint-every", "100"])
+    assert resume and cfg.run.full_checkpoint_every == 100
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        cli.parse(["--method", "td3-td3", "--full-checkpoint-every", "7"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].endswith("error: run.full_checkpoint_every must be None or a positive multiple of "
+                            "run.checkpoint_every (10), got 7"), err

@@ -1,13 +1,17 @@
-"""Checkpoints with orbax: the whole training carry (both agents' parameters and optimiser states, env
-states, latents, keys), the policies alone (for evaluation) and the config, under RUN_DIR/checkpoints/<epoch>.
+"""Checkpoints with orbax under RUN_DIR/checkpoints/<epoch>: every one holds the policies (for evaluation) and
+the config (`meta`); a full one also holds the whole training carry (both agents' parameters and optimiser
+states, env states, latents, keys, the TD3 methods' replay buffers), which a resume needs. A policies-only
+checkpoint is small (MBs); a full one of a TD3 method is dominated by its buffers (GBs at 5 seeds), so the
+driver writes the state only at the epochs cfg.is_full_checkpoint picks.
 
 Orbax writes each checkpoint into a temporary directory (<epoch>.orbax-checkpoint-tmp) and renames it when
 complete, so a save that is interrupted, even by SIGKILL, leaves the previous checkpoints intact; `latest_step`
 and `steps` ignore the temporary directory, and saving that epoch again replaces it. A writer keeps
-the newest `keep` checkpoints: orbax deletes older ones only once a newer one is complete. A checkpoint that
-cannot be read gives a one-line CheckpointError naming it; `restore_readable` (resume) falls back to the
-newest one that reads and moves the unreadable ones to RUN_DIR/unreadable_checkpoints/, never deleting them.
-The config is also kept as RUN_DIR/config.json, written through a temporary file and a rename.
+the newest `keep` checkpoints and, beyond them, the newest full one (what a resume needs); older ones are
+deleted only once a newer one is complete. A checkpoint that cannot be read gives a one-line CheckpointError
+naming it; `restore_readable` (resume) falls back to the newest full one that reads and moves the unreadable
+ones to RUN_DIR/unreadable_checkpoints/, never deleting them. The config is also kept as RUN_DIR/config.json,
+written through a temporary file and a rename.
 """
 
 from __future__ import annotations
@@ -39,8 +43,8 @@ class Checkpoints:
 
     def _mgr(self):
         if self._manager is None:
-            options = ocp.CheckpointManagerOptions(max_to_keep=self.keep, create=True,
-                                                   enable_async_checkpointing=False)
+            # retention is ours (`_prune`): orbax's max_to_keep could delete the newest full checkpoint
+            options = ocp.CheckpointManagerOptions(max_to_keep=None, create=True, enable_async_checkpointing=False)
             self._manager = ocp.CheckpointManager(self.dir, options=options)
         return self._manager
 
@@ -62,21 +66,51 @@ class Checkpoints:
     def path(self, step) -> pathlib.Path:
         return self.dir / str(step)
 
-    def save(self, epoch: int, carry, cfg: TrainConfig):
+    def is_full(self, step) -> bool:
+        """Whether checkpoint `step` holds the training state (its `carry` item), not the policies only."""
+        return (self.path(step) / "carry").is_dir()
+
+    def full_steps(self) -> list[int]:
+        """Epochs of the complete full checkpoints (those a run can resume from), oldest first."""
+        return [s for s in self.steps() if self.is_full(s)]
+
+    def save(self, epoch: int, carry, cfg: TrainConfig, full: bool = True):
+        """The policies and meta of `carry` at `epoch`, and with `full` the whole carry; then the checkpoints
+        beyond `keep` are deleted, except the newest full one."""
         policies = {agent: state.params for agent, state in carry.agents.items()}
-        meta = {"epoch": int(epoch), "env_steps": int(epoch) * cfg.steps_per_epoch, "config": json.loads(cfg.to_json())}
+        meta = {"epoch": int(epoch), "env_steps": int(epoch) * cfg.steps_per_epoch, "full": bool(full),
+                "config": json.loads(cfg.to_json())}
+        items = {"carry": ocp.args.StandardSave(_nonempty(carry))} if full else {}
         saved = self._mgr().save(epoch, args=ocp.args.Composite(
-            carry=ocp.args.StandardSave(_nonempty(carry)),
+            **items,
             policies=ocp.args.StandardSave(_nonempty(policies)),
             meta=ocp.args.JsonSave(meta),
         ))
         self._mgr().wait_until_finished()
         if not saved:  # orbax skips a step at or before its latest instead of failing
             raise CheckpointError(f"checkpoint {self.path(epoch)} not written: {self.path(self.latest_step())} is newer")
+        self._prune()
+
+    def _prune(self):
+        """Keep the newest `keep` checkpoints and the newest full one (a resume's starting point)."""
+        if self.keep is None:
+            return
+        steps, full = self.steps(), self.full_steps()
+        kept = set(steps[-self.keep:]) | set(full[-1:])
+        for step in steps:
+            if step not in kept:
+                self._mgr().delete(step)
 
     def restore(self, like_carry, step=None):
-        """The carry saved at `step` (default: the latest), shaped like `like_carry`."""
+        """The carry saved at `step` (default: the latest full checkpoint), shaped like `like_carry`."""
+        if step is None:
+            full = self.full_steps()
+            if not full:
+                raise CheckpointError(f"no full checkpoint (training state) in {self.dir.parent}")
+            step = full[-1]
         step = self._step(step)
+        if not self.is_full(step):
+            raise CheckpointError(f"checkpoint {self.path(step)} holds the policies only, not the training state")
         out = self._read(step, carry=ocp.args.StandardRestore(_abstract(_nonempty(like_carry))))
         return _fill(like_carry, out["carry"])
 
@@ -87,15 +121,18 @@ class Checkpoints:
         return _fill(like_policies, out["policies"]), out["meta"]
 
     def restore_readable(self, like_carry, log=None):
-        """(carry, epoch) of the newest checkpoint whose every item (carry, policies, meta) reads, for resuming.
+        """(carry, epoch) of the newest full checkpoint whose every item (carry, policies, meta) reads, for
+        resuming.
 
-        Each newer, unreadable checkpoint is moved to RUN_DIR/unreadable_checkpoints/ (so that the resumed run
-        can write its epoch again; nothing is deleted) and reported by one line through log(str), a callable
-        (None: silent, as on the processes of a multi-host run other than 0). If none reads, a one-line
+        Each newer, unreadable full checkpoint is moved to RUN_DIR/unreadable_checkpoints/ (so that the resumed
+        run can write its epoch again; nothing is deleted) and reported by one line through log(str), a
+        callable (None: silent, as on the processes of a multi-host run other than 0). The policies-only
+        checkpoints after the epoch resumed from are deleted: the resumed run writes them again, the same
+        (it continues exactly), and orbax writes no epoch before its latest. If none reads, a one-line
         CheckpointError lists them and nothing is moved."""
         like_policies = {agent: state.params for agent, state in like_carry.agents.items()}
         failed = []
-        for step in reversed(self.steps()):
+        for step in reversed(self.full_steps()):
             try:
                 out = self._read(step, carry=ocp.args.StandardRestore(_abstract(_nonempty(like_carry))),
                                  policies=ocp.args.StandardRestore(_abstract(_nonempty(like_policies))),
@@ -107,9 +144,16 @@ class Checkpoints:
                 moved = self._set_aside(bad)
                 if log is not None:
                     log(f"warning: {error}; moved it to {moved}; resuming from {self.path(step)}")
+            later = [s for s in self.steps() if s > step]
+            for s in later:
+                self._mgr().delete(s)
+            if later and log is not None:
+                log(f"resuming from {self.path(step)}, the newest full checkpoint: deleted the policies-only "
+                    f"checkpoints {', '.join(map(str, later))}, which the resumed run writes again")
             return _fill(like_carry, out["carry"]), step
         if not failed:
-            raise CheckpointError(f"no checkpoint in {self.dir.parent}")
+            raise CheckpointError(f"no full checkpoint in {self.dir.parent}" if self.steps()
+                                  else f"no checkpoint in {self.dir.parent}")
         raise CheckpointError(f"no readable checkpoint in {self.dir.parent}: "
                               + "; ".join(str(e).removeprefix("cannot read checkpoint ") for _, e in failed))
 

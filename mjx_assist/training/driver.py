@@ -39,9 +39,11 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
 
     cfg.run.run_dir receives config.json, metrics.csv, learning_curve.png and checkpoints/. A run dir that
     already holds a run is never overwritten: pass resume=True (then cfg must equal the stored config,
-    except for run.total_steps, which may grow, run.keep_checkpoints and run.devices: a checkpoint restores
-    onto any number of devices) or choose another. A resumed run continues from the newest checkpoint that
-    reads, naming on stderr each newer one it sets aside (`Checkpoints.restore_readable`).
+    except for run.total_steps, which may grow, run.keep_checkpoints, run.full_checkpoint_every and
+    run.devices: a checkpoint restores onto any number of devices) or choose another. A resumed run continues
+    from the newest full checkpoint that reads, naming on stderr each newer one it sets aside
+    (`Checkpoints.restore_readable`). Every `run.checkpoint_every` epochs a checkpoint of the policies is
+    written, holding the whole training state at the epochs `cfg.is_full_checkpoint` picks and at the end.
     progress_fn(env_steps, metrics) is called on the host (process 0 of a multi-host run) after every
     jitted call. `env` replaces the feeding env by any env with its interface
     (reset, step, obs_size, action_size); used by the tests' probe task.
@@ -54,10 +56,11 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
         if resume:
             stored = ckpt_lib.read_config(run_dir)
             if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices,
-                               keep_checkpoints=cfg.run.keep_checkpoints) != cfg:
+                               keep_checkpoints=cfg.run.keep_checkpoints,
+                               full_checkpoint_every=cfg.run.full_checkpoint_every) != cfg:
                 raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
-            if store.latest_step() is None:
-                raise ValueError(f"no checkpoint in {run_dir} to resume from")
+            if not store.full_steps():
+                raise ValueError(f"no full checkpoint in {run_dir} to resume from")
         elif store.latest_step() is not None or (run_dir / "config.json").exists():
             raise ValueError(f"{run_dir} already holds a run; resume it (--resume {run_dir}) or choose another run dir")
         sharding.barrier("run dir checked")  # every host has looked before process 0 writes
@@ -105,7 +108,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             epoch += n
             last.update({"perf/sps": sps, "perf/compile_s": compile_s, "train/stopped_seeds": stopped.tolist()})
             if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
-                store.save(epoch, carry, cfg)
+                store.save(epoch, carry, cfg, full=cfg.is_full_checkpoint(epoch))
             if progress_fn is not None and primary:
                 progress_fn(epoch * steps_per_epoch, last)
         if log is not None:
