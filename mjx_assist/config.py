@@ -278,13 +278,17 @@ class TrainConfig:
         """`fast`: thousands of envs, short per-env segments (GPU), staggered starts. `paper`: 4000 steps per
         epoch as in the paper (20 envs × one whole 200-step episode each, in lockstep: the batch Spinning Up
         collects with one env).
-        `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...)."""
+        `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...).
+        `td3` is merged into the preset's TD3 settings: a dict sets exactly its keys; a TD3Config sets the
+        fields that differ from TD3Config's defaults (so TD3Config(act_noise=0.2) keeps the fast preset's
+        batch and update ratio; to set a field back to its default over a preset, name it in a dict)."""
         from mjx_assist.agents.methods import METHODS
 
         _choice("preset", name, PRESETS)
         run_fields = {f.name for f in dataclasses.fields(RunConfig)}
         run_kw = {k: overrides.pop(k) for k in list(overrides) if k in run_fields}
         method = METHODS.get(overrides.get("method", cls.method))
+        td3 = TD3Config()
         if method is not None and method.off_policy:
             # the evaluation point of the paper's TD3 rows (TD3-TD3 and TD3-LTD3 degrade later)
             run_kw.setdefault("total_steps", method.paper_steps)
@@ -293,10 +297,14 @@ class TrainConfig:
                           "stagger_starts": False, **run_kw}
             else:  # thousands of envs: batches of 1024, one update per 128 transitions (8 samples each)
                 run_kw = {"num_envs": 1024, "steps_per_env": 8, **run_kw}
-                overrides.setdefault("td3", TD3Config(batch_size=1024, update_ratio=1 / 128))
+                td3 = TD3Config(batch_size=1024, update_ratio=1 / 128)
             # the policies at every checkpoint, the replay buffers (GBs at 5 seeds) at every tenth
             run_kw.setdefault("full_checkpoint_every", 10 * run_kw.get("checkpoint_every", RunConfig.checkpoint_every))
-        elif name == "paper":
+        if "td3" in overrides:
+            overrides["td3"] = _merge_td3(td3, overrides["td3"])
+        elif td3 != TD3Config():
+            overrides["td3"] = td3
+        if name == "paper" and not (method is not None and method.off_policy):
             # one episode per env and epoch, as Spinning Up's single env collects 20 whole episodes
             run_kw = {"num_envs": 20, "steps_per_env": EPISODE_STEPS, "checkpoint_every": 50,
                       "log_every": 10, "stagger_starts": False, **run_kw}
@@ -324,6 +332,19 @@ class TrainConfig:
 # What a config written before a field existed meant (the defaults have changed since): such a run was
 # initialised, and started its envs, the old way.
 _BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0}, "run": {"stagger_starts": False}}
+
+
+def _merge_td3(base: TD3Config, override) -> TD3Config:
+    """A preset's TD3 settings with a user's: a dict's keys, or a TD3Config's fields that differ from the
+    defaults (a field left at its default cannot be told from one set to it)."""
+    if isinstance(override, TD3Config):
+        default = TD3Config()
+        override = {f.name: getattr(override, f.name) for f in dataclasses.fields(TD3Config)
+                    if getattr(override, f.name) != getattr(default, f.name)}
+    _check(isinstance(override, dict), f"td3 must be a TD3Config or a dict of its fields, got {type(override).__name__}")
+    unknown = set(override) - {f.name for f in dataclasses.fields(TD3Config)}
+    _check(not unknown, f"unknown td3 fields: {', '.join(sorted(unknown))}")
+    return dataclasses.replace(base, **override)
 
 
 def _choice(name, value, valid):

@@ -226,6 +226,23 @@ def test_td3_presets_follow_spinning_up_and_the_paper():
         TrainConfig(method="td3-td3", td3=TD3Config(policy_delay=0))
 
 
+def test_td3_overrides_merge_into_the_preset():
+    # a TD3Config sets its non-default fields over the fast preset's batch and ratio, which stay
+    fast = TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(act_noise=0.2, pi_lr=3e-4))
+    assert (fast.td3.batch_size, fast.td3.update_ratio, fast.td3.act_noise, fast.td3.pi_lr) == (1024, 1 / 128, 0.2, 3e-4)
+    assert fast.updates_per_epoch == 64
+    # a dict sets exactly its keys, a default value too
+    d = TrainConfig.preset("fast", method="td3-ltd3", td3={"batch_size": 100, "info_every": 4})
+    assert (d.td3.batch_size, d.td3.update_ratio, d.td3.info_every) == (100, 1 / 128, 4)
+    # the paper preset is Spinning Up's TD3 as it stands: the defaults, overrides over them
+    assert TrainConfig.preset("paper", method="td3-ltd3").td3 == TD3Config()
+    assert TrainConfig.preset("paper", method="td3-td3", td3={"act_noise": 0.2}).td3 == TD3Config(act_noise=0.2)
+    assert TrainConfig.preset("fast", method="ppo-ppo", td3={"batch_size": 7}).td3 == TD3Config(batch_size=7)
+    with pytest.raises(ValueError, match=r"^unknown td3 fields: bach_size$"):
+        TrainConfig.preset("fast", method="td3-td3", td3={"bach_size": 7})
+    with pytest.raises(ValueError, match=r"^td3 must be a TD3Config or a dict of its fields, got int$"):
+        TrainConfig.preset("fast", method="td3-td3", td3=7)
+
 
 # ------------------------------------------------------------------------- policies often, state rarely
 def kinds(run_dir):
