@@ -96,15 +96,17 @@ class TD3Config:
     hidden: tuple[int, ...] = (256, 256)
     """Hidden units of the ReLU MLPs of the actor and of each twin critic."""
     pi_lr: float = 1e-3
-    """Adam learning rate of the actor."""
+    """Adam learning rate of the actor, β (0.9, 0.999) (Spinning Up's; the LTD3 reference code's actor and
+    critics use 3e-4 and β1 0.5: docs/fidelity.md, "TD3 / LTD3 choices")."""
     q_lr: float = 1e-3
-    """Adam learning rate of the twin critics."""
+    """Adam learning rate of the twin critics, β (0.9, 0.999) (Spinning Up's)."""
     gamma: float = 0.99
     """Discount (the 200-step time limit bootstraps; only a true terminal would not)."""
     polyak: float = 0.995
     """Target networks move as target ← polyak · target + (1 − polyak) · online, after each actor step."""
     batch_size: int = 100
-    """Transitions per gradient update, drawn uniformly from the replay buffer."""
+    """Transitions per gradient update, drawn uniformly from the replay buffer; LTD3's information step
+    draws its own batch of this size (as the reference code, whose batch is 256)."""
     update_ratio: float = 1.0
     """Gradient updates per transition collected (Spinning Up: 50 updates every 50 env steps = 1). An epoch
     of num_envs × steps_per_env transitions is followed by round(update_ratio × that) updates, at least one."""
@@ -116,7 +118,8 @@ class TD3Config:
     """Transitions in the buffer before the first update."""
     act_noise: float = 0.1
     """Standard deviation of the Gaussian exploration noise on the actor's actions (actions are clipped to
-    [-1, 1])."""
+    [-1, 1]); both agents, the LTD3 receiver too: Spinning Up's 0.1, where the LTD3 reference code explores
+    with 0.2 (docs/fidelity.md)."""
     target_noise: float = 0.2
     """Standard deviation of the target policy smoothing noise."""
     noise_clip: float = 0.5
@@ -126,11 +129,14 @@ class TD3Config:
     embed_max: int = 100
     """LTD3: z is embedded by a linear layer and a ReLU to min(obs_dim, embed_max) units (reference code)."""
     info_every: int = 5
-    """LTD3: updates between information steps (the paper: every 5; the reference code: 4)."""
+    """LTD3: gradient updates between information steps, counted in updates as the reference code counts
+    them, not in env steps (the paper: every 5; the reference code: 4). At one update per transition (the
+    paper preset) the two coincide; the fast preset's 1/128 makes it one per 640 transitions."""
     info_lr: float = 3e-4
     """LTD3: Adam learning rate of the information step over the actor and the posterior together."""
     info_b1: float = 0.5
-    """LTD3: Adam β1 of the information step (the reference code's (0.5, 0.999))."""
+    """LTD3: Adam β1 of the information step (the reference code's (0.5, 0.999); its actor and critics
+    have it too, ours keep Spinning Up's 0.9)."""
     info_weight_clip: float = 0.3
     """LTD3: each sample's information loss is weighted by exp(Q − max Q) / mean(exp(Q − max Q)) clipped to
     [1 − clip, 1 + clip], with Q the target critics' min at (s, μ(s, z), z)."""
@@ -341,7 +347,8 @@ def _merge_td3(base: TD3Config, override) -> TD3Config:
         default = TD3Config()
         override = {f.name: getattr(override, f.name) for f in dataclasses.fields(TD3Config)
                     if getattr(override, f.name) != getattr(default, f.name)}
-    _check(isinstance(override, dict), f"td3 must be a TD3Config or a dict of its fields, got {type(override).__name__}")
+    _check(isinstance(override, dict),
+           f"td3 must be a TD3Config or a dict of its fields, got {type(override).__name__}")
     unknown = set(override) - {f.name for f in dataclasses.fields(TD3Config)}
     _check(not unknown, f"unknown td3 fields: {', '.join(sorted(unknown))}")
     return dataclasses.replace(base, **override)

@@ -229,7 +229,8 @@ def test_td3_presets_follow_spinning_up_and_the_paper():
 def test_td3_overrides_merge_into_the_preset():
     # a TD3Config sets its non-default fields over the fast preset's batch and ratio, which stay
     fast = TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(act_noise=0.2, pi_lr=3e-4))
-    assert (fast.td3.batch_size, fast.td3.update_ratio, fast.td3.act_noise, fast.td3.pi_lr) == (1024, 1 / 128, 0.2, 3e-4)
+    t = fast.td3
+    assert (t.batch_size, t.update_ratio, t.act_noise, t.pi_lr) == (1024, 1 / 128, 0.2, 3e-4)
     assert fast.updates_per_epoch == 64
     # a dict sets exactly its keys, a default value too
     d = TrainConfig.preset("fast", method="td3-ltd3", td3={"batch_size": 100, "info_every": 4})
