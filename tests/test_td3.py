@@ -1,6 +1,6 @@
 """TD3 and LTD3: the pieces (target smoothing, delayed actor, replay ring, information weights, the
-posterior, the Q-based adversary) and whole runs on the probe task (learning, checkpoints of the policies and
-of the full state, resume)."""
+posterior, the Q-based adversary) and whole runs on the probe task (learning, LTD3's styles, checkpoints of
+the policies and of the full state, resume)."""
 
 from __future__ import annotations
 
@@ -20,10 +20,11 @@ from probe_env import ProbeEnv
 from mjx_assist.agents import replay
 from mjx_assist.agents.adversary import worst_candidates
 from mjx_assist.agents.td3 import TD3Learner, info_weights, smoothed_target_action
-from mjx_assist.config import TD3Config, TrainConfig
+from mjx_assist.config import LatentConfig, TD3Config, TrainConfig
 from mjx_assist.evaluate import LoadedRun
 from mjx_assist.training import make_trainer, train
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config, write_config
+from mjx_assist.training.rollout import make_latent_sampler
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -243,6 +244,87 @@ def test_td3_overrides_merge_into_the_preset():
         TrainConfig.preset("fast", method="td3-td3", td3={"bach_size": 7})
     with pytest.raises(ValueError, match=r"^td3 must be a TD3Config or a dict of its fields, got int$"):
         TrainConfig.preset("fast", method="td3-td3", td3=7)
+
+
+def test_the_adversary_picks_the_style_its_critic_values_least():
+    # critics fitted (γ = 0) to a reward of z1 + z2: their value is lowest at z = (-1, -1)
+    cfg = dataclasses.replace(SMALL, gamma=0.0)
+    learner = TD3Learner(3, 2, cfg, latent_dim=2)
+    state = learner.init(jax.random.PRNGKey(0))
+
+    @jax.jit
+    def fit(state, key):
+        b = batch_of(256, latent_dim=2, seed=0)
+        z = jax.random.uniform(key, (256, 2), minval=-1)
+        b = {**b, "z": z, "reward": z.sum(-1)}
+        grads = jax.grad(lambda q: learner.critic_loss(q, state.target, b, key)[0])(state.params["q"])
+        q, opt = learner.opt["q"].update(grads, state.opt["q"], state.params["q"])
+        return state.replace(params={**state.params, "q": optax.apply_updates(state.params["q"], q)},
+                             opt={**state.opt, "q": opt})
+
+    for i in range(600):
+        state = fit(state, jax.random.PRNGKey(i))
+    states = jax.random.normal(jax.random.PRNGKey(1), (64, 3))
+    corners = jnp.array([[-0.9, -0.9], [0.9, 0.9]])
+    v = [float(learner.value(state.params, states, jnp.broadcast_to(c, (64, 2))).mean()) for c in corners]
+    assert v[0] < -1.2 and v[1] > 1.2  # the critic knows: about -1.8 and 1.8
+
+    params = jax.tree.map(lambda x: x[None], state.params)  # one seed
+    keys = jax.random.split(jax.random.PRNGKey(2), 1)
+    adversary = make_latent_sampler(learner, LatentConfig(epsilon=1.0, candidates=64), adversarial=True)
+    z = np.asarray(adversary(keys, params, states[None], 256))[0]
+    # the lowest of 64 uniform candidates' z1 + z2 is about -1.7; a uniform draw's is 0 on average
+    assert z.sum(-1).mean() < -1.4 and z.sum(-1).max() < -0.8
+    half = make_latent_sampler(learner, LatentConfig(epsilon=0.5, candidates=64), adversarial=True)
+    z = np.asarray(half(keys, params, states[None], 2000))[0]
+    assert 0.4 < float(np.mean(z.sum(-1) < -1.2)) < 0.6  # ε = 0.5: half adversarial (a uniform draw: 8 % there)
+
+
+# --------------------------------------------------------------------------------------- LTD3's styles
+CORNERS = jnp.array([[0.9, 0.9], [0.9, -0.9], [-0.9, 0.9], [-0.9, -0.9]])
+
+
+def style_spread(learner, params, seed):
+    """Mean over the probe's states of the receiver's mean distance between the actions of the four corner
+    styles (seed `seed` of params)."""
+    p = jax.tree.map(lambda x: x[seed], params)
+    obs = jnp.stack([jnp.array([t / 10, 0.0, 0.0]) for t in range(10)])
+    acts = jnp.stack([learner.mean_action(p, obs, jnp.broadcast_to(c, (10, 2))) for c in CORNERS])  # [4, 10, 2]
+    dist = jnp.linalg.norm(acts[:, None] - acts[None], axis=-1).mean(-1)  # [4, 4]
+    return float(dist.sum() / 12)
+
+
+@pytest.fixture(scope="module")
+def styles(tmp_path_factory):
+    """TD3-LTD3 on the probe task through train(), with the information step and with it disabled (one
+    information step, at update 0, only): the receiver's reward is a small cost on moving, the same for every
+    style, so only the information step gives it a reason to act differently per style. An information step
+    after every update, at 1e-3, so that 40 short epochs show it (every 5th at 3e-4 needs many more)."""
+    base = tmp_path_factory.mktemp("styles")
+    out = {}
+    for name, every in (("info", 1), ("no_info", 10**9)):
+        td3 = dataclasses.replace(SMALL, info_every=every, info_lr=1e-3)
+        cfg = probe_cfg(base, name, method="td3-ltd3", td3=td3, total_steps=16 * 10 * 40)
+        train(cfg, env=ProbeEnv())
+        out[name] = LoadedRun(cfg.run.run_dir, env=ProbeEnv())
+    trainer = make_trainer(out["info"].cfg, ProbeEnv())
+    out["init"] = {a: s.params for a, s in trainer.init(0).agents.items()}
+    return out
+
+
+def test_ltd3_receiver_acts_differently_per_style_after_training(styles):
+    human = styles["info"].learners["human"]
+    for s in range(2):
+        info = style_spread(human, styles["info"].params["human"], s)
+        off = style_spread(human, styles["no_info"].params["human"], s)
+        init = style_spread(human, styles["init"]["human"], s)
+        # measured: 0.45 and 0.20 with it, 0.10 and 0.04 without, 0.05 at init
+        assert info > 3 * off and info > 3 * init, (info, off, init)
+        # at one state the posterior can tell the four styles apart only by the receiver's actions
+        p = jax.tree.map(lambda x, s=s: x[s], styles["info"].params["human"])
+        obs = jnp.tile(jnp.array([[0.5, 0.0, 0.0]]), (4, 1))
+        z_hat = human.posterior(p, obs, human.mean_action(p, obs, CORNERS))
+        assert float(jnp.mean((z_hat - CORNERS) ** 2)) < 0.15, z_hat  # measured 0.007 and 0.04; 0.81 says 0
 
 
 # ------------------------------------------------------------------------- policies often, state rarely
