@@ -96,15 +96,17 @@ class TD3Config:
     hidden: tuple[int, ...] = (256, 256)
     """Hidden units of the ReLU MLPs of the actor and of each twin critic."""
     pi_lr: float = 1e-3
-    """Adam learning rate of the actor."""
+    """Adam learning rate of the actor, β (0.9, 0.999) (Spinning Up's; the LTD3 reference code's actor and
+    critics use 3e-4 and β1 0.5: docs/fidelity.md, "TD3 / LTD3 choices")."""
     q_lr: float = 1e-3
-    """Adam learning rate of the twin critics."""
+    """Adam learning rate of the twin critics, β (0.9, 0.999) (Spinning Up's)."""
     gamma: float = 0.99
     """Discount (the 200-step time limit bootstraps; only a true terminal would not)."""
     polyak: float = 0.995
     """Target networks move as target ← polyak · target + (1 − polyak) · online, after each actor step."""
     batch_size: int = 100
-    """Transitions per gradient update, drawn uniformly from the replay buffer."""
+    """Transitions per gradient update, drawn uniformly from the replay buffer; LTD3's information step
+    draws its own batch of this size (as the reference code, whose batch is 256)."""
     update_ratio: float = 1.0
     """Gradient updates per transition collected (Spinning Up: 50 updates every 50 env steps = 1). An epoch
     of num_envs × steps_per_env transitions is followed by round(update_ratio × that) updates, at least one."""
@@ -116,7 +118,8 @@ class TD3Config:
     """Transitions in the buffer before the first update."""
     act_noise: float = 0.1
     """Standard deviation of the Gaussian exploration noise on the actor's actions (actions are clipped to
-    [-1, 1])."""
+    [-1, 1]); both agents, the LTD3 receiver too: Spinning Up's 0.1, where the LTD3 reference code explores
+    with 0.2 (docs/fidelity.md)."""
     target_noise: float = 0.2
     """Standard deviation of the target policy smoothing noise."""
     noise_clip: float = 0.5
@@ -126,11 +129,14 @@ class TD3Config:
     embed_max: int = 100
     """LTD3: z is embedded by a linear layer and a ReLU to min(obs_dim, embed_max) units (reference code)."""
     info_every: int = 5
-    """LTD3: updates between information steps (the paper: every 5; the reference code: 4)."""
+    """LTD3: gradient updates between information steps, counted in updates as the reference code counts
+    them, not in env steps (the paper: every 5; the reference code: 4). At one update per transition (the
+    paper preset) the two coincide; the fast preset's 1/128 makes it one per 640 transitions."""
     info_lr: float = 3e-4
     """LTD3: Adam learning rate of the information step over the actor and the posterior together."""
     info_b1: float = 0.5
-    """LTD3: Adam β1 of the information step (the reference code's (0.5, 0.999))."""
+    """LTD3: Adam β1 of the information step (the reference code's (0.5, 0.999); its actor and critics
+    have it too, ours keep Spinning Up's 0.9)."""
     info_weight_clip: float = 0.3
     """LTD3: each sample's information loss is weighted by exp(Q − max Q) / mean(exp(Q − max Q)) clipped to
     [1 − clip, 1 + clip], with Q the target critics' min at (s, μ(s, z), z)."""
@@ -159,10 +165,18 @@ class RunConfig:
     log_every: int = 1
     """Epochs per jitted call; metrics and progress are reported after each call."""
     checkpoint_every: int = 10
-    """Epochs between checkpoints (a final one is always written); a multiple of log_every."""
+    """Epochs between checkpoints (a final one is always written); a multiple of log_every. A checkpoint
+    holds the policies (what evaluation reads); those that `full_checkpoint_every` picks hold the whole
+    training state too."""
+    full_checkpoint_every: int | None = None
+    """Epochs between full checkpoints, those a run resumes from (the whole training state: parameters,
+    optimiser states, envs, keys and the TD3 methods' replay buffers); a multiple of checkpoint_every.
+    None: every checkpoint is full. The final checkpoint is always full. The TD3 presets write the policies
+    often and the state rarely: their buffers make a full checkpoint about 0.45 GB per Jaco seed."""
     keep_checkpoints: int = 3
-    """Newest checkpoints kept (older ones are deleted once a newer one is complete); the final checkpoint is
-    the newest, so it is always kept."""
+    """Newest checkpoints kept (older ones are deleted once a newer one is complete), and beyond them the
+    newest full checkpoint, which a resume needs; the final checkpoint is the newest and full, so it is
+    always kept."""
     devices: int = 1
     """Devices to shard the environments over (data parallel); 0 = all visible, which in a multi-host run
     (train.py --distributed) means every host's. num_envs must be a multiple of it."""
@@ -236,6 +250,10 @@ class TrainConfig:
                f"run.num_envs ({r.num_envs}) must be a multiple of run.devices ({r.devices})")
         _check(r.checkpoint_every % r.log_every == 0,
                f"run.checkpoint_every ({r.checkpoint_every}) must be a multiple of run.log_every ({r.log_every})")
+        full = r.full_checkpoint_every
+        _check(full is None or (isinstance(full, int) and full >= 1 and full % r.checkpoint_every == 0),
+               f"run.full_checkpoint_every must be None or a positive multiple of run.checkpoint_every "
+               f"({r.checkpoint_every}), got {full!r}")
 
     # ------------------------------------------------------------------------------------- derived sizes
     @property
@@ -245,6 +263,15 @@ class TrainConfig:
     @property
     def num_epochs(self) -> int:
         return -(-self.run.total_steps // self.steps_per_epoch)
+
+    @property
+    def full_checkpoint_every(self) -> int:
+        """Epochs between full checkpoints (run.full_checkpoint_every, None resolved)."""
+        return self.run.full_checkpoint_every or self.run.checkpoint_every
+
+    def is_full_checkpoint(self, epoch: int) -> bool:
+        """Whether the checkpoint written after `epoch` epochs holds the whole training state."""
+        return epoch % self.full_checkpoint_every == 0 or epoch >= self.num_epochs
 
     @property
     def updates_per_epoch(self) -> int:
@@ -257,13 +284,17 @@ class TrainConfig:
         """`fast`: thousands of envs, short per-env segments (GPU), staggered starts. `paper`: 4000 steps per
         epoch as in the paper (20 envs × one whole 200-step episode each, in lockstep: the batch Spinning Up
         collects with one env).
-        `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...)."""
+        `overrides` are top-level fields (method=..., env=EnvConfig(...)) or run fields (num_envs=...).
+        `td3` is merged into the preset's TD3 settings: a dict sets exactly its keys; a TD3Config sets the
+        fields that differ from TD3Config's defaults (so TD3Config(act_noise=0.2) keeps the fast preset's
+        batch and update ratio; to set a field back to its default over a preset, name it in a dict)."""
         from mjx_assist.agents.methods import METHODS
 
         _choice("preset", name, PRESETS)
         run_fields = {f.name for f in dataclasses.fields(RunConfig)}
         run_kw = {k: overrides.pop(k) for k in list(overrides) if k in run_fields}
         method = METHODS.get(overrides.get("method", cls.method))
+        td3 = TD3Config()
         if method is not None and method.off_policy:
             # the evaluation point of the paper's TD3 rows (TD3-TD3 and TD3-LTD3 degrade later)
             run_kw.setdefault("total_steps", method.paper_steps)
@@ -272,8 +303,14 @@ class TrainConfig:
                           "stagger_starts": False, **run_kw}
             else:  # thousands of envs: batches of 1024, one update per 128 transitions (8 samples each)
                 run_kw = {"num_envs": 1024, "steps_per_env": 8, **run_kw}
-                overrides.setdefault("td3", TD3Config(batch_size=1024, update_ratio=1 / 128))
-        elif name == "paper":
+                td3 = TD3Config(batch_size=1024, update_ratio=1 / 128)
+            # the policies at every checkpoint, the replay buffers (GBs at 5 seeds) at every tenth
+            run_kw.setdefault("full_checkpoint_every", 10 * run_kw.get("checkpoint_every", RunConfig.checkpoint_every))
+        if "td3" in overrides:
+            overrides["td3"] = _merge_td3(td3, overrides["td3"])
+        elif td3 != TD3Config():
+            overrides["td3"] = td3
+        if name == "paper" and not (method is not None and method.off_policy):
             # one episode per env and epoch, as Spinning Up's single env collects 20 whole episodes
             run_kw = {"num_envs": 20, "steps_per_env": EPISODE_STEPS, "checkpoint_every": 50,
                       "log_every": 10, "stagger_starts": False, **run_kw}
@@ -301,6 +338,20 @@ class TrainConfig:
 # What a config written before a field existed meant (the defaults have changed since): such a run was
 # initialised, and started its envs, the old way.
 _BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0}, "run": {"stagger_starts": False}}
+
+
+def _merge_td3(base: TD3Config, override) -> TD3Config:
+    """A preset's TD3 settings with a user's: a dict's keys, or a TD3Config's fields that differ from the
+    defaults (a field left at its default cannot be told from one set to it)."""
+    if isinstance(override, TD3Config):
+        default = TD3Config()
+        override = {f.name: getattr(override, f.name) for f in dataclasses.fields(TD3Config)
+                    if getattr(override, f.name) != getattr(default, f.name)}
+    _check(isinstance(override, dict),
+           f"td3 must be a TD3Config or a dict of its fields, got {type(override).__name__}")
+    unknown = set(override) - {f.name for f in dataclasses.fields(TD3Config)}
+    _check(not unknown, f"unknown td3 fields: {', '.join(sorted(unknown))}")
+    return dataclasses.replace(base, **override)
 
 
 def _choice(name, value, valid):
