@@ -21,7 +21,7 @@ from mjx_assist.agents import replay
 from mjx_assist.agents.adversary import worst_candidates
 from mjx_assist.agents.td3 import TD3Learner, info_weights, smoothed_target_action
 from mjx_assist.config import LatentConfig, TD3Config, TrainConfig
-from mjx_assist.evaluate import LoadedRun
+from mjx_assist.evaluation import LoadedRun
 from mjx_assist.training import make_trainer, train
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config, write_config
 from mjx_assist.training.rollout import make_latent_sampler

@@ -87,15 +87,21 @@ def plan_runs(spec: ProtocolSpec, base: TrainConfig) -> list[PlannedRun]:
             plan.append(PlannedRun(role, cfg.env.robot, cfg.method, cfg, 0, stale=found is not None))
             continue
         run_dir, stored, epochs = found
+        # a resumed run keeps the stored cadence of its checkpoints (train() checks the rest is equal)
         plan.append(PlannedRun(role, cfg.env.robot, cfg.method,
-                               cfg.with_run(run_dir=stored.run.run_dir if epochs < cfg.num_epochs else str(run_dir)),
+                               cfg.with_run(run_dir=stored.run.run_dir if epochs < cfg.num_epochs else str(run_dir),
+                                            checkpoint_every=stored.run.checkpoint_every,
+                                            full_checkpoint_every=stored.run.full_checkpoint_every),
                                epochs))
     return plan
 
 
+# run fields that do not change what a run computes: where it is, how it is sharded, how often it is saved
+_IGNORED = ("run_dir", "devices", "keep_checkpoints", "checkpoint_every", "full_checkpoint_every")
+
+
 def same_run(stored: TrainConfig, wanted: TrainConfig) -> bool:
-    return stored.with_run(run_dir=wanted.run.run_dir, devices=wanted.run.devices,
-                           keep_checkpoints=wanted.run.keep_checkpoints) == wanted
+    return stored.with_run(**{k: getattr(wanted.run, k) for k in _IGNORED}) == wanted
 
 
 def _find(cfg: TrainConfig, others: list[pathlib.Path]):
@@ -150,7 +156,7 @@ def set_aside(run_dir: pathlib.Path) -> pathlib.Path:
 def _difference(stored: TrainConfig, wanted: TrainConfig) -> str:
     a, b = _flat(json.loads(stored.to_json())), _flat(json.loads(wanted.to_json()))
     diffs = [f"{k}: {a.get(k)!r} there, {b.get(k)!r} wanted" for k in sorted(set(a) | set(b))
-             if a.get(k) != b.get(k) and k not in ("run.run_dir", "run.devices", "run.keep_checkpoints")]
+             if a.get(k) != b.get(k) and k.removeprefix("run.") not in _IGNORED]
     return "; ".join(diffs[:3]) + ("; ..." if len(diffs) > 3 else "")
 
 
