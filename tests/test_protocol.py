@@ -478,18 +478,19 @@ def test_the_command_line_entry_point(tmp_path):
 
 # ------------------------------------------------------------------------------------- the real command line
 def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env(tmp_path):
-    """python -m mjx_assist.protocol as a user runs it, on Jaco with a one-epoch paper-preset budget: it
+    """python -m mjx_assist.protocol as a user runs it, on Jaco with a two-epoch budget of 2 envs: it
     trains the method and its partners, evaluates (table cells, z audit, corners) in one program, writes
     every output; run again, it trains and evaluates nothing and writes the same table."""
+    # test_train_cli's PPO run (2 epochs of 2 envs x 10 steps): its training program is in the cache
     cmd = [sys.executable, "-m", "mjx_assist.protocol", "--robots", "jaco", "--methods", "ppo-lppo-adv",
-           "--partner-method", "ppo-lppo-adv", "--seeds", "1", "--partners", "1", "--steps", "4000",
-           "--preset", "paper", "--episodes", "2", "--z-grid", "2", "--run-root", str(tmp_path / "runs"),
-           "--out", str(tmp_path / "out")]
+           "--partner-method", "ppo-lppo-adv", "--seeds", "1", "--partners", "1", "--steps", "40",
+           "--preset", "paper", "--num-envs", "2", "--steps-per-env", "10", "--episodes", "2", "--z-grid", "2",
+           "--run-root", str(tmp_path / "runs"), "--out", str(tmp_path / "out")]
     env = dict(os.environ, PYTHONPATH=ROOT)
     r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3000, check=False)
     assert r.returncode == 0, r.stderr[-3000:]
     out = tmp_path / "out"
-    assert "2 runs: 2 to train, 0 to resume, 0 reused; 8,000 env steps to do" in r.stderr
+    assert "2 runs: 2 to train, 0 to resume, 0 reused; 80 env steps to do" in r.stderr
     # 1 caregiver seed with its own receiver and 1 partner, 4 z of the grid, 4 corners: one batch
     assert "jaco: evaluating 4 of 4 results: 10 pairings x 2 episodes (0 cached)" in r.stderr
     for name in ("table.md", "table.json", "crossplay.json", "audit.json", "diversity.json", "plan.json",
@@ -502,7 +503,7 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
     assert cell["train"]["mean"] == pytest.approx(returns[0, 0].mean(), rel=1e-6)
     assert cell["test"]["mean"] == pytest.approx(returns[0, 1].mean(), rel=1e-6)
     assert -400 < cell["train"]["mean"] < 400  # a feeding episode's return, not a placeholder
-    assert all(run["env_steps"] == 4000 for run in table["runs"])  # read from the checkpoints
+    assert all(run["env_steps"] == 40 for run in table["runs"])  # read from the checkpoints
     audit_values = np.array(read(out / "audit.json")["robots"]["jaco"]["runs"]["ppo-lppo-adv"]["values"])
     assert audit_values.shape == (1, 4) and np.isfinite(audit_values).all()
     behaviour = read(out / "diversity.json")["robots"]["jaco"]["ppo-lppo-adv"]

@@ -30,6 +30,8 @@ def parse(argv=None):
                    "for td3-td3)")
     p.add_argument("--preset", default="fast", help="training preset: fast or paper")
     p.add_argument("--devices", type=int, help="devices to shard each run's envs over (0: all)")
+    p.add_argument("--num-envs", type=int, help="envs per run (default: the preset's)")
+    p.add_argument("--steps-per-env", type=int, help="steps per env and epoch (default: the preset's)")
     p.add_argument("--run-root", default="runs", help="where the runs are trained and looked for (default runs)")
     p.add_argument("--out", help="output dir (default RUN_ROOT/protocol)")
     p.add_argument("--episodes", type=int, default=10, help="deterministic episodes per pairing (default 10)")
@@ -53,7 +55,8 @@ def parse(argv=None):
                             matrix=args.matrix, chunk_envs=args.chunk_envs)
         if args.preset not in PRESETS:
             raise ValueError(f"unknown preset {args.preset!r}; valid: {', '.join(PRESETS)}")
-        run = {} if args.devices is None else {"devices": args.devices}
+        run = {k: v for k, v in (("devices", args.devices), ("num_envs", args.num_envs),
+                                 ("steps_per_env", args.steps_per_env)) if v is not None}
 
         def base(method, preset=args.preset, run=run):  # the preset of the method's family
             return TrainConfig.preset(preset, method=method, **run)
