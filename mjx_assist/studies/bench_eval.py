@@ -70,6 +70,7 @@ def main(argv=None):
     p.add_argument("--matrix", default="table", choices=crossplay.MATRICES)
     p.add_argument("--subset", type=int, default=20, help="table pairings timed both ways")
     p.add_argument("--chunk-envs", type=int, default=16_384)
+    p.add_argument("--no-all", action="store_true", help="skip fused_all (a protocol run logs that time itself)")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for m in (*args.methods, args.partner_method):
@@ -91,17 +92,18 @@ def main(argv=None):
         print(json.dumps(line), flush=True)
 
     _, behaviour = behaviour_fn(env)
-    engine = Engine(env, args.episodes, behaviour=behaviour, chunk_envs=args.chunk_envs)
-    _, wall = timed(lambda: engine.run(everything))
-    record("fused_all", everything, wall, compile_included=True, table_pairings=len(table))
-    _, wall = timed(lambda: engine.run(everything))
-    record("fused_all", everything, wall, compile_included=False, table_pairings=len(table))
+    if not args.no_all:
+        engine = Engine(env, args.episodes, behaviour=behaviour, chunk_envs=args.chunk_envs)
+        _, wall = timed(lambda: engine.run(everything))
+        record("fused_all", everything, wall, compile_included=True, table_pairings=len(table))
+        _, wall = timed(lambda: engine.run(everything))
+        record("fused_all", everything, wall, compile_included=False, table_pairings=len(table))
 
     subset = table[:args.subset]
     small = Engine(env, args.episodes, behaviour=behaviour)
-    small.run(subset)
+    _, first = timed(lambda: small.run(subset))
     _, wall = timed(lambda: small.run(subset))
-    record("fused_subset", subset, wall, compile_included=False)
+    record("fused_subset", subset, wall, compile_included=False, first_call_s=round(first, 3))
     loop = Stepwise(env, args.episodes, behaviour=behaviour)
     _, first = timed(lambda: [loop.play(pp) for pp in subset[:1]])
     _, wall = timed(lambda: [loop.play(pp) for pp in subset])
