@@ -285,12 +285,15 @@ def test_eval_names_a_corrupt_or_truncated_checkpoint(runs, tmp_path, capsys, mo
     line = one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(broken)]))
     assert line.startswith(f"cannot read checkpoint {broken}/checkpoints/2: "), line
 
+    # the resumed run has checkpoints 2 and 4: its newest is cut short, and the line says how to go back to 2
+    base, _, _ = runs
     cut = tmp_path / "cut"
-    shutil.copytree(dirs[PPO], cut)
-    files = [f for f in (cut / "checkpoints" / "2" / "policies").rglob("*") if f.is_file() and f.parent.name == "d"]
+    shutil.copytree(base / "cut", cut)
+    assert sorted(os.listdir(cut / "checkpoints")) == ["2", "4"]
+    files = [f for f in (cut / "checkpoints" / "4" / "policies").rglob("*") if f.is_file() and f.parent.name == "d"]
     biggest = max(files, key=lambda f: f.stat().st_size)
     os.truncate(biggest, biggest.stat().st_size // 2)
     line = one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(cut), "--episodes", "2"]))
-    assert line.startswith(f"cannot read checkpoint {cut}/checkpoints/2: "), line
+    assert line.startswith(f"cannot read checkpoint {cut}/checkpoints/4: "), line
     assert line.endswith(f"(train.py --resume {cut} sets it aside and trains again from the newest readable "
                          "checkpoint)")
