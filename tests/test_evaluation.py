@@ -11,7 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from probe_env import LENGTH, ProbeEnv
+from probe_env import ProbeEnv
 
 from mjx_assist.agents.methods import make_learners
 from mjx_assist.config import PPOConfig, TrainConfig

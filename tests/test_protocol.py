@@ -22,7 +22,7 @@ from flax import struct
 from probe_env import LENGTH, ProbeEnv
 
 from mjx_assist.config import TrainConfig
-from mjx_assist.evaluation import Engine, LoadedRun, Pairing, episode_key
+from mjx_assist.evaluation import Engine, LoadedRun, Pairing
 from mjx_assist.evaluation.behaviour import behaviour_fn, head_at_arrival
 from mjx_assist.protocol import ProtocolSpec, audit, diversity, run_protocol, stats
 from mjx_assist.protocol import __main__ as cli

@@ -8,6 +8,7 @@ Every z of a seed's grid plays the same start states, those of the seed's table 
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -84,10 +85,10 @@ def compare(audits: dict[str, dict]) -> list[dict]:
         test = ttest(wa, wb)
         raised = bool(np.mean(wa) > np.mean(wb))
         p = test["p"]
-        verdict = (f"{'raised' if raised else 'did not raise'} the worst case "
-                   f"({np.mean(wa):.1f} vs {np.mean(wb):.1f}; p = {p:.3g}, "
-                   f"{'significant' if test['significant'] else 'not significant'} at {ALPHA})"
-                   if p == p else f"{'raised' if raised else 'did not raise'} the worst case (p: n/a)")
+        said = "raised" if raised else "did not raise"
+        verdict = (f"{said} the worst case (p: n/a)" if math.isnan(p) else
+                   f"{said} the worst case ({np.mean(wa):.1f} vs {np.mean(wb):.1f}; p = {p:.3g}, "
+                   f"{'significant' if test['significant'] else 'not significant'} at {ALPHA})")
         out.append({"adversarial": method, "uniform": base,
                     "worst_case": {method: a["worst_case"], base: b["worst_case"]},
                     "raised": raised, "ttest": test, "verdict": verdict,

@@ -7,13 +7,10 @@ import sys
 import time
 from collections.abc import Callable
 
-import numpy as np
-
 from mjx_assist.evaluation.behaviour import behaviour_fn
 from mjx_assist.protocol import audit as audit_lib
-from mjx_assist.protocol import crossplay
+from mjx_assist.protocol import crossplay, figures, report
 from mjx_assist.protocol import diversity as diversity_lib
-from mjx_assist.protocol import figures, report
 from mjx_assist.protocol.api import Engine, LoadedRun, TrainConfig, train
 from mjx_assist.protocol.cache import Evaluator, ResultCache
 from mjx_assist.protocol.files import write_json, write_text
