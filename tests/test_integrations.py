@@ -142,7 +142,7 @@ def test_gym_rollout_equals_native(env_id):
     native = compiled(robot, human)
     agents = ["robot"] if human == "static" else ["robot", "human"]
     both = lambda key: jnp.stack([key] * BATCH)
-    tol = {"rtol": 1e-4, "atol": 1e-4}  # single and batched programs round float32 differently
+    tol = {"rel": 1e-4, "abs": 1e-4}  # single and batched programs round float32 differently
 
     def same_obs(obs, state):
         got = {"robot": obs} if len(agents) == 1 else obs
@@ -150,7 +150,7 @@ def test_gym_rollout_equals_native(env_id):
         for a in agents:
             assert got[a].dtype == np.float32
             for b in range(BATCH):
-                np.testing.assert_allclose(got[a], np.asarray(state.obs[a][b]), **tol)
+                np.testing.assert_allclose(got[a], np.asarray(state.obs[a][b]), rtol=tol["rel"], atol=tol["abs"])
 
     obs, _ = env.reset(seed=7)
     state = native.reset(both(jax.random.PRNGKey(7)))
