@@ -2,7 +2,7 @@
 # Copy to .whl/ with the wheelhouse (shared/scripts/gpu-wheelhouse.sh) and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
 # Prepared 2026-12-17; not yet run (no GPU started that session).
-# GPU job: train the Jaco protocol's runs side by side (4 processes on one GPU), then the protocol
+# GPU job: train the Jaco protocol's runs side by side (3 processes on one GPU), then the protocol
 # (evaluation, tables), then the evaluation benchmark. Results under /tmp/res.
 set -u
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.25 MUJOCO_GL=egl
