@@ -12,9 +12,8 @@ import math
 
 import numpy as np
 
-from mjx_assist.evaluation import Pairing, checkpoint_id, episode_key
 from mjx_assist.protocol.api import METHODS
-from mjx_assist.protocol.cache import Request
+from mjx_assist.protocol.cache import Request, style_requests
 from mjx_assist.protocol.stats import ALPHA, mean_std, ttest
 
 
@@ -26,14 +25,9 @@ def z_grid(points: int, dim: int, lo: float = -1.0, hi: float = 1.0) -> np.ndarr
 
 def requests(run, points: int, num_episodes: int, eval_seed: int) -> list[Request]:
     """One request per seed of a run with a latent receiver: its grid, one pairing per z."""
-    grid = z_grid(points, run.learners["human"].latent_dim)
-    out = []
-    for i in range(run.num_seeds):
-        key = {"kind": "zgrid", "run": checkpoint_id(run, i), "points": points, "episodes": num_episodes,
-               "eval_seed": eval_seed, "deterministic": True, "start_states": "shared"}
-        pairings = [Pairing(run, i, run, i, episode_key(eval_seed, i), z) for z in grid]
-        out.append(Request(key, pairings, _grid, about={"run": str(run.dir)}))
-    return out
+    key = {"kind": "zgrid", "points": points, "episodes": num_episodes, "deterministic": True,
+           "start_states": "shared"}
+    return style_requests(run, z_grid(points, run.learners["human"].latent_dim), key, _grid, eval_seed)
 
 
 def _grid(outs):

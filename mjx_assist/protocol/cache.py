@@ -13,6 +13,7 @@ import pathlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from mjx_assist.evaluation import Pairing, checkpoint_id, episode_key
 from mjx_assist.evaluation.fingerprint import code_version, env_fingerprint
 from mjx_assist.protocol.files import jsonable, read_json, write_json
 
@@ -27,6 +28,15 @@ class Request:
     """Per-pairing results (numpy) -> the JSON-able result that is stored."""
     about: dict = field(default_factory=dict)
     """Provenance stored beside the result (run dirs), not part of the key."""
+
+
+def style_requests(run, styles, key: dict, reduce, eval_seed: int) -> list[Request]:
+    """One request per seed of a run with a latent receiver, its own caregiver and receiver playing one
+    pairing per style, every style on the seed's start states. key: the request's fields beside the seed's
+    checkpoint id ("run")."""
+    return [Request({**key, "run": checkpoint_id(run, i), "eval_seed": eval_seed},
+                    [Pairing(run, i, run, i, episode_key(eval_seed, i), z) for z in styles], reduce,
+                    about={"run": str(run.dir)}) for i in range(run.num_seeds)]
 
 
 class ResultCache:

@@ -13,8 +13,7 @@ import itertools
 
 import numpy as np
 
-from mjx_assist.evaluation import Pairing, checkpoint_id, episode_key
-from mjx_assist.protocol.cache import Request
+from mjx_assist.protocol.cache import Request, style_requests
 
 
 def corners(c: float, dim: int) -> np.ndarray:
@@ -33,15 +32,10 @@ def spread(behaviours) -> dict:
 
 def requests(run, corner: float, num_episodes: int, eval_seed: int, behaviour: str) -> list[Request]:
     """One request per seed of a run with a latent receiver: one pairing per corner style."""
-    styles = corners(corner, run.learners["human"].latent_dim)
-    out = []
-    for i in range(run.num_seeds):
-        key = {"kind": "diversity", "run": checkpoint_id(run, i), "corner": corner, "behaviour": behaviour,
-               "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
-        pairings = [Pairing(run, i, run, i, episode_key(eval_seed, i), z) for z in styles]
-        out.append(Request(key, pairings, lambda outs: spread([o["behaviour"] for o in outs]),
-                           about={"run": str(run.dir)}))
-    return out
+    key = {"kind": "diversity", "corner": corner, "behaviour": behaviour, "episodes": num_episodes,
+           "deterministic": True}
+    return style_requests(run, corners(corner, run.learners["human"].latent_dim), key,
+                          lambda outs: spread([o["behaviour"] for o in outs]), eval_seed)
 
 
 def assemble(run, results: list[dict], corner: float, num_episodes: int, behaviour: str) -> dict:
