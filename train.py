@@ -20,6 +20,7 @@ from mjx_assist.agents.methods import METHODS
 from mjx_assist.agents.networks import INITS
 from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
+from mjx_assist.envs.physics import IMPLS
 from mjx_assist.training.checkpoint import read_config
 from mjx_assist.training.run_log import ProgressBar
 
@@ -34,6 +35,7 @@ def parse(argv=None):
     p.add_argument("--preset", default="fast", help=f"one of: {', '.join(PRESETS)}")
     p.add_argument("--robot-angles", default="wrapped",
                    help="caregiver's arm angles in its observation: wrapped (as upstream) or sincos (a deviation)")
+    p.add_argument("--impl", default="jax", help=f"physics backend: {', '.join(IMPLS)} (MuJoCo Warp; needs warp-lang)")
     p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")
     p.add_argument("--pi-out-scale", type=float, help="factor on the policy output layer's initial weights; "
                    "default 0.01")
@@ -86,7 +88,7 @@ def parse(argv=None):
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                    ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES),
-                                   ("init", args.init, INITS)):
+                                   ("init", args.init, INITS), ("impl", args.impl, IMPLS)):
             if value not in valid:
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
@@ -100,7 +102,7 @@ def parse(argv=None):
             if args.starts not in STARTS:
                 p.error(f"unknown starts {args.starts!r}; valid: {', '.join(STARTS)}")
             run["stagger_starts"] = args.starts == "staggered"
-        env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles)
+        env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles, impl=args.impl)
         ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
         cfg = TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run)
         td3 = {k: v for k in TD3_FLAGS if (v := getattr(args, k)) is not None}

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from mjx_assist.agents.networks import INITS
 from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES, ROBOT_ANGLES
+from mjx_assist.envs.physics import IMPLS
 from mjx_assist.envs.robots import ROBOTS
 
 PRESETS = ("fast", "paper")
@@ -26,6 +27,9 @@ class EnvConfig:
     robot_angles: str = "wrapped"
     """How the caregiver observes its arm angles: "wrapped" to [-π, π) as upstream (spec §6, 25 values), or
     "sincos", sine and cosine of each (32 values), a deviation that removes the 2π jumps of Jaco's joints."""
+    impl: str = "jax"
+    """Physics backend: "jax" (MJX) or "warp" (MuJoCo Warp through MJX; needs warp-lang, the `warp` extra).
+    The same scenes and env code; docs/fidelity.md ("MuJoCo Warp backend") lists what differs."""
 
 
 @dataclass(frozen=True)
@@ -202,6 +206,7 @@ class TrainConfig:
         _choice("env.robot", self.env.robot, ROBOTS)
         _choice("env.human", self.env.human, HUMAN_MODES)
         _choice("env.robot_angles", self.env.robot_angles, ROBOT_ANGLES)
+        _choice("env.impl", self.env.impl, IMPLS)
         _choice("ppo.init", self.ppo.init, INITS)
         p, z, r = self.ppo, self.latent, self.run
         for name, value in [("ppo.pi_lr", p.pi_lr), ("ppo.vf_lr", p.vf_lr), ("ppo.target_kl", p.target_kl),
@@ -246,6 +251,9 @@ class TrainConfig:
                    f"an epoch's {self.steps_per_epoch} transitions exceed td3.replay_size ({t.replay_size})")
         _check(isinstance(r.devices, int) and r.devices >= 0,
                f"run.devices must be a non-negative integer, got {r.devices!r}")
+        _check(self.env.impl == "jax" or r.devices == 1,
+               f"env.impl {self.env.impl!r} runs on one device (its contact buffer is shared by all envs, not split "
+               f"along them): run.devices must be 1, got {r.devices}")
         _check(r.devices == 0 or r.num_envs % r.devices == 0,
                f"run.num_envs ({r.num_envs}) must be a multiple of run.devices ({r.devices})")
         _check(r.checkpoint_every % r.log_every == 0,

@@ -20,10 +20,11 @@ BATCH = 2
 
 
 class Compiled:
-    """An env with jitted, vmapped reset and step (batch of BATCH)."""
+    """An env with jitted, vmapped reset and step (batch of BATCH); impl="warp" sizes MuJoCo Warp's
+    contact buffer for that batch."""
 
-    def __init__(self, robot, human="active"):
-        self.env = make_env(robot, human=human)
+    def __init__(self, robot, human="active", impl="jax"):
+        self.env = make_env(robot, human=human, impl=impl, worlds=BATCH if impl == "warp" else None)
         self.reset = jax.jit(jax.vmap(self.env.reset))
         self.step = jax.jit(jax.vmap(self.env.step))
 
@@ -37,10 +38,10 @@ class Compiled:
 _cache: dict = {}
 
 
-def compiled(robot, human="active") -> Compiled:
-    if (robot, human) not in _cache:
-        _cache[(robot, human)] = Compiled(robot, human)
-    return _cache[(robot, human)]
+def compiled(robot, human="active", impl="jax") -> Compiled:
+    if (robot, human, impl) not in _cache:
+        _cache[(robot, human, impl)] = Compiled(robot, human, impl)
+    return _cache[(robot, human, impl)]
 
 
 # Jaco by default; the other robots differ only in their scene and run with `-m robots` (pyproject.toml

@@ -1,6 +1,7 @@
 """Feeding environments: `make_env(robot, human="active" | "static")`, or by an Assistive Gym id."""
 
 from mjx_assist.envs.feeding import EPISODE_STEPS, ROBOT_ANGLES, FeedingEnv, FeedingState
+from mjx_assist.envs.physics import IMPLS
 from mjx_assist.envs.robots import ROBOTS
 
 # Assistive Gym's feeding ids: FeedingJaco-v1 is the robot-only task with a still person, FeedingJacoHuman-v1
@@ -33,11 +34,12 @@ def resolve_env(name: str, human: str | None = None) -> tuple[str, str]:
 def make_env(name: str, human: str | None = None, **kwargs) -> FeedingEnv:
     """The feeding env for a robot (one of ROBOTS; human="static" ignores the person's action, default
     "active") or an Assistive Gym id (ENV_IDS: "FeedingJaco-v1" robot-only with a still person,
-    "FeedingJacoHuman-v1" both agents). Unknown names raise a one-line ValueError listing the valid ones."""
+    "FeedingJacoHuman-v1" both agents). Unknown names raise a one-line ValueError listing the valid ones.
+    impl="warp" (with worlds=, the most envs stepped together) runs the same env on MuJoCo Warp."""
     robot, human = resolve_env(name, human)
     return FeedingEnv(robot, human=human, **kwargs)
 
 
 __all__ = [
-    "ENV_IDS", "EPISODE_STEPS", "ROBOTS", "ROBOT_ANGLES", "FeedingEnv", "FeedingState", "make_env", "resolve_env",
+    "ENV_IDS", "EPISODE_STEPS", "IMPLS", "ROBOTS", "ROBOT_ANGLES", "FeedingEnv", "FeedingState", "make_env", "resolve_env",
 ]

@@ -20,6 +20,7 @@ from mujoco.mjx._src import smooth, support
 
 from mjx_assist.envs import control, geometry, mjx_patch, reward  # noqa: F401 (mjx_patch installs itself)
 from mjx_assist.envs.init_bank import load_bank
+from mjx_assist.envs.physics import make_physics
 from mjx_assist.envs.robots import HUMAN_JOINTS, NUM_FOOD, ROBOT_JOINTS, robot_spec
 from mjx_assist.envs.scene import load_model
 
@@ -68,10 +69,15 @@ class FeedingEnv:
         weights: reward.RewardWeights | None = None,
         model_edit=None,
         robot_angles: str = "wrapped",
+        impl: str = "jax",
+        worlds: int | None = None,
     ):
         """`model_edit(mj_model)`, if given, changes both compiled scenes in place before they go to MJX
         (the benchmark uses it to measure what each physics setting costs). `robot_angles="sincos"` is a
-        deliberate deviation from the spec (see ROBOT_ANGLES) for studying what the wrap costs a learner."""
+        deliberate deviation from the spec (see ROBOT_ANGLES) for studying what the wrap costs a learner.
+        `impl`: the physics backend, "jax" (MJX) or "warp" (MuJoCo Warp), which needs `worlds`, the most
+        envs stepped together in one batched call (all seeds), to size its shared contact buffer
+        (envs/physics.py); a call with more reports `metrics["overflow"]`."""
         if human not in HUMAN_MODES:
             raise ValueError(f"unknown human mode {human!r}; valid: {', '.join(HUMAN_MODES)}")
         if robot_angles not in ROBOT_ANGLES:
@@ -88,9 +94,11 @@ class FeedingEnv:
         m = self.mj_model["male"]
         self.dt = float(m.opt.timestep)
 
+        self.physics = make_physics(impl, self.mj_model, worlds)
+        self.impl, self.worlds = impl, worlds
         # Both genders compile to one structure; only some arrays differ. Keep the male tree and swap in the
-        # female leaves per environment.
-        male, female = mjx.put_model(m), mjx.put_model(self.mj_model["female"])
+        # female leaves per environment (under Warp they are per-world model arrays, which it batches).
+        male, female = self.physics.models["male"], self.physics.models["female"]
         self._leaves_m, self._treedef = jax.tree_util.tree_flatten(male)
         self._leaves_f = jax.tree_util.tree_leaves(female)
         self._gender_leaves = tuple(
@@ -135,7 +143,7 @@ class FeedingEnv:
         bank = load_bank(robot)
         self.bank = {k: jnp.asarray(v) for k, v in bank.items()}
         self.bank_size = len(bank["female"])
-        self._data0 = mjx.make_data(m)
+        self._data0 = self.physics.data0
         # Where each part of the robot observation sits (spec 6; "sincos": 7 sines, then 7 cosines).
         n_ang = 14 if robot_angles == "sincos" else 7
         parts = [("spoon_pos", 3), ("spoon_quat", 4), ("spoon_to_mouth", 3), ("angles", n_ang),
@@ -198,6 +206,7 @@ class FeedingEnv:
         d = mjx.forward(self.model(info), d)
         forces = self._contact_forces(d)
         metrics = {k: jnp.zeros(()) for k in (*reward.TERMS, "eaten", "spilled", "hit")}
+        metrics["overflow"] = self.physics.overflow(d).astype(jnp.float32)
         return FeedingState(d, self._observe(d, forces), jnp.zeros(()), jnp.zeros((), bool), metrics, info)
 
     # ------------------------------------------------------------------------------------------------ step
@@ -225,7 +234,7 @@ class FeedingEnv:
             # its motors together with the contacts, so a steady load (food in the scoop) does not move a held
             # joint; feeding the last contact forces forward does the same here (without it the food turned
             # the wrist roll by 1 mrad per step, measured against the PyBullet twin).
-            full = support.full_m(m, d)
+            full = self.physics.full_m(m, d)
             bias = d.qfrc_bias - d.qfrc_passive - d.qfrc_constraint
             tau_r, tau_h = (
                 control.servo_torque(target, d.qpos[qadr], d.qvel[dof], full[np.ix_(dof, dof)], bias[dof], self.dt)
@@ -233,10 +242,11 @@ class FeedingEnv:
             )
             d = d.replace(ctrl=d.ctrl.at[self.act_r].set(tau_r).at[self.act_h].set(tau_h))
             d = mjx.step(m, d)
+            lost = self.physics.overflow(d)
             d = self._clamp_joints(d, h_lo, h_hi)
-            return d, self._touching_person(m, d)
+            return d, (self._touching_person(m, d), lost)
 
-        d, touching = jax.lax.scan(substep, d, None, length=control.SUBSTEPS)
+        d, (touching, lost) = jax.lax.scan(substep, d, None, length=control.SUBSTEPS)
         touched = touching.any(axis=0)
         # mjx.step leaves positions of the substep's start; observe the state it ended in, as upstream does
         d = mjx.kinematics(m, d)
@@ -270,7 +280,9 @@ class FeedingEnv:
         )
         metrics = reward.weighted(terms, self.weights)
         rew = sum(metrics.values())
-        metrics.update(eaten=n_eaten, spilled=n_spilled, hit=n_hit)
+        # 1 where the physics lost contacts or constraint rows this step (Warp's buffers too small): an error
+        # for whoever steps the env (tests, the training driver), never a silent change of the physics
+        metrics.update(eaten=n_eaten, spilled=n_spilled, hit=n_hit, overflow=lost.any().astype(jnp.float32))
 
         step = info["step"] + 1
         eaten_total = info["eaten_total"] + eaten.sum()
@@ -339,9 +351,7 @@ class FeedingEnv:
 
     def _contact_forces(self, d):
         """(robot on person, spoon on person): summed normal forces of this substep's contacts."""
-        con = d._impl.contact
-        g1, g2 = con.geom[:, 0], con.geom[:, 1]
-        force = d._impl.efc_force[np.maximum(con.efc_address, 0)] * (con.dim == 1) * (con.dist < 0)
+        force, g1, g2 = self.physics.frictionless_contacts(d)
         human = self._is_human[g1] | self._is_human[g2]
         spoon = (self._is_spoon[g1] | self._is_spoon[g2]) & human
         robot = (self._is_robot[g1] | self._is_robot[g2]) & human

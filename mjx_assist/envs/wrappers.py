@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+from mujoco import mjx
+from mujoco.mjx._src.types import tree_path_to_attr_str
+from mujoco.mjx.warp.types import DATA_NON_VMAP, DataWarp
 
 
 class BatchedAutoReset:
@@ -35,7 +38,7 @@ class BatchedAutoReset:
 
         def reset_all(s):
             fresh = jax.vmap(self.env.reset)(keys)
-            return jax.tree.map(lambda f, x: _where(s.done, f, x), fresh, s)
+            return _merge(lambda x, f: _where(s.done, f, x), s, fresh)
 
         def reset_some(s):
             # max_resets at a time, looping while any finished env is left: one traced copy of reset
@@ -43,7 +46,7 @@ class BatchedAutoReset:
                 s, left = carry
                 idx = jnp.nonzero(left, size=self.max_resets, fill_value=batch)[0]  # batch: dropped below
                 fresh = jax.vmap(self.env.reset)(keys[jnp.minimum(idx, batch - 1)])
-                s = jax.tree.map(lambda x, f: x.at[idx].set(f, mode="drop"), s, fresh)
+                s = _merge(lambda x, f: x.at[idx].set(f, mode="drop"), s, fresh)
                 return s, left.at[idx].set(False, mode="drop")
 
             return jax.lax.while_loop(lambda c: jnp.any(c[1]), body, (s, s.done))[0]
@@ -58,6 +61,21 @@ class BatchedAutoReset:
 
     def __getattr__(self, name):
         return getattr(self.env, name)
+
+
+def _merge(fn, stepped, fresh):
+    """fn(stepped leaf, fresh leaf) over the per-env leaves of a batch of states. MuJoCo Warp's Data also
+    holds arrays that all envs of one batched call share (its contact buffer and sizes, mjx's
+    DATA_NON_VMAP): scratch that the next physics call rewrites, so the stepped batch's are kept, as
+    mjx.Data.where does."""
+
+    def merge(s, f):
+        if isinstance(s, mjx.Data) and isinstance(s._impl, DataWarp):
+            return jax.tree_util.tree_map_with_path(
+                lambda path, a, b: a if tree_path_to_attr_str(path) in DATA_NON_VMAP else fn(a, b), s, f)
+        return jax.tree.map(fn, s, f)
+
+    return jax.tree.map(merge, stepped, fresh, is_leaf=lambda x: isinstance(x, mjx.Data))
 
 
 def _where(done, a, b):

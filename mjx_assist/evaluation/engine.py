@@ -114,7 +114,11 @@ class Engine:
         program = self._program(groups, z_dim, record)
         params = {a: groups[a].stacked() for a in AGENTS}
         total = len(pairings)
-        per_chunk = min(total, max(1, self.chunk_envs // self.episodes))
+        # a MuJoCo Warp env steps at most `worlds` envs together (its shared contact buffer)
+        limit = min(self.chunk_envs, getattr(self.env, "worlds", None) or self.chunk_envs)
+        if self.episodes > limit:
+            raise ValueError(f"{self.episodes} episodes per pairing exceed the {limit} envs one batch can step")
+        per_chunk = min(total, max(1, limit // self.episodes))
         chunks = math.ceil(total / per_chunk)
         pad = np.concatenate([np.arange(total), np.full(chunks * per_chunk - total, total - 1)])
         outs = []
@@ -125,6 +129,9 @@ class Engine:
             if progress is not None:
                 progress(min((c + 1) * per_chunk, total) * self.episodes, total * self.episodes)
         sums = {name: np.concatenate([o[name] for o in outs]) for name in outs[0] if name != "states"}
+        if sums.pop("overflow", np.zeros(1)).any():
+            raise RuntimeError("the physics lost contacts or constraint rows (MuJoCo Warp's buffers too small); "
+                               "no results from this evaluation")
         results = [{name: v[k] for name, v in sums.items()} for k in range(total)]
         if record:  # [T, P, ...] per chunk: episode 0 of each pairing at every step
             states = jax.tree.map(lambda *x: np.concatenate(x, axis=1), *[o["states"] for o in outs])
@@ -195,7 +202,8 @@ class Engine:
                 return (state, sums), frame
 
             n = pairs * episodes
-            zeros = {"return": jnp.zeros(n), **{k: jnp.zeros(n) for k in EPISODE_TERMS if k in state.metrics}}
+            zeros = {"return": jnp.zeros(n),
+                     **{k: jnp.zeros(n) for k in (*EPISODE_TERMS, "overflow") if k in state.metrics}}
             if behaviour is not None:
                 act0 = {a: jnp.zeros((n, env.action_size[a])) for a in AGENTS}
                 zeros.update(jax.tree.map(lambda s: jnp.zeros(s.shape, jnp.float32),

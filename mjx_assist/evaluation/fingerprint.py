@@ -33,6 +33,8 @@ def env_fingerprint(env) -> str:
         h.update(json.dumps(dataclasses.asdict(weights), sort_keys=True).encode())
     for attr in ("human_active", "robot_angles", "episode_steps", "fingerprint"):
         h.update(f"{attr}={getattr(env, attr, None)!r}".encode())
+    if getattr(env, "impl", "jax") != "jax":  # the JAX env's fingerprints stay those computed before Warp came
+        h.update(f"impl={env.impl}".encode())
     for name, array in sorted((getattr(env, "bank", None) or {}).items()):
         h.update(name.encode() + np.ascontiguousarray(np.asarray(array)).tobytes())
     return h.hexdigest()[:20]

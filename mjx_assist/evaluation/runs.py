@@ -23,9 +23,12 @@ class LoadedRun:
         self.cfg = ckpt_lib.read_config(self.dir)
         # a shared env serves only a run that observes as it does (the checkpoint holds both agents' inputs);
         # an env that names no robot (the tests' probe task) is the caller's choice
-        wanted = (self.cfg.env.robot, self.cfg.env.robot_angles)
-        if env is None or (getattr(env, "robot", wanted[0]), getattr(env, "robot_angles", wanted[1])) != wanted:
-            env = make_env(self.cfg.env.robot, human=self.cfg.env.human, robot_angles=self.cfg.env.robot_angles)
+        e = self.cfg.env
+        wanted = (e.robot, e.robot_angles, e.impl)
+        if env is None or tuple(getattr(env, k, w) for k, w in zip(("robot", "robot_angles", "impl"), wanted)) != wanted:
+            # under Warp, the training batch sizes the contact buffer; the engine's chunks stay within it
+            worlds = self.cfg.run.num_envs * self.cfg.run.num_seeds if e.impl == "warp" else None
+            env = make_env(e.robot, human=e.human, robot_angles=e.robot_angles, impl=e.impl, worlds=worlds)
         self.env = env
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
         like = jax.eval_shape(self._init_policies)

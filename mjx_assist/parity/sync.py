@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import jax
 import numpy as np
+from mujoco import mjx
 
 from mjx_assist.parity.twin import Twin
 
@@ -27,8 +28,15 @@ class Twins:
 
 
 def unbatch(state, b: int):
-    """Environment b of a batched FeedingState, as numpy arrays."""
-    return jax.tree.map(lambda x: np.asarray(x[b]), state)
+    """Environment b of a batched FeedingState, as numpy arrays (MuJoCo Warp's buffers that all envs share
+    stay whole: mjx.Data's indexing knows them)."""
+
+    def pick(x):
+        if isinstance(x, mjx.Data):
+            return jax.tree.map(np.asarray, x[b])
+        return np.asarray(x[b])
+
+    return jax.tree.map(pick, state, is_leaf=lambda x: isinstance(x, mjx.Data))
 
 
 def load_into_twin(twins: Twins, state) -> Twin:

@@ -45,7 +45,10 @@ class TrainerBase:
     def __init__(self, cfg: TrainConfig, env=None):
         self.cfg = cfg
         if env is None:
-            env = make_env(cfg.env.robot, human=cfg.env.human, robot_angles=cfg.env.robot_angles)
+            # Warp's contact buffer serves every env of every seed stepped together
+            worlds = cfg.run.num_envs * cfg.run.num_seeds if cfg.env.impl == "warp" else None
+            env = make_env(cfg.env.robot, human=cfg.env.human, robot_angles=cfg.env.robot_angles,
+                           impl=cfg.env.impl, worlds=worlds)
         self.env = env
         self.method = METHODS[cfg.method]
         self.num_seeds, self.num_envs = cfg.run.num_seeds, cfg.run.num_envs
@@ -156,7 +159,7 @@ class TrainerBase:
 
     def _episode_metrics(self, stats) -> dict:
         episodes = stats["episodes"]
-        metrics = {"train/episodes": episodes}
+        metrics = {"train/episodes": episodes, "perf/physics_overflow": stats["overflow"]}
         for k in ("return", "task_success", *self.terms):
             metrics[f"train/episode_{k}"] = jnp.where(episodes > 0, stats[k] / jnp.maximum(episodes, 1.0), jnp.nan)
         return metrics

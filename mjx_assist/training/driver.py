@@ -91,6 +91,10 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             metrics = jax.device_get(metrics)
             seconds = time.perf_counter() - t0
             rows = {k: np.asarray(v)[:n] for k, v in metrics.items()}
+            if "perf/physics_overflow" in rows and rows["perf/physics_overflow"].any():
+                raise RuntimeError(f"the physics lost contacts or constraint rows in epochs {epoch + 1}-{epoch + n} "
+                                   f"(MuJoCo Warp's buffers, sized for {getattr(trainer.env, 'worlds', None)} envs, "
+                                   "were too small); no results from this run")
             sps = n * steps_per_epoch * cfg.run.num_seeds / seconds
             if estimate and epoch + n < cfg.num_epochs:  # after the first timed call: the rest's cost on this CPU
                 run_log.note(run_log.cpu_estimate(sps, cfg.run.num_seeds,

@@ -146,6 +146,9 @@ def make_rollout(wrapped_env, actors: dict[str, Actor], sample_latents: Callable
         success = split_seeds(stepped.info["task_success"], num_seeds)
         ended = (done & c.counted).astype(jnp.float32)
         stats = {
+            # any env of the seed whose physics lost contacts this epoch (MuJoCo Warp's buffers too small)
+            "overflow": jnp.maximum(stats["overflow"], split_seeds(stepped.metrics["overflow"], num_seeds).max(1))
+            if "overflow" in stepped.metrics else stats["overflow"],
             "episodes": stats["episodes"] + ended.sum(1),
             "task_success": stats["task_success"] + (success * ended).sum(1),
             **{k: stats[k] + (running[k] * ended).sum(1) for k in running},
@@ -159,7 +162,7 @@ def make_rollout(wrapped_env, actors: dict[str, Actor], sample_latents: Callable
 
     def rollout(c: RolloutCarry, params, explore=None):
         zeros = jnp.zeros(num_seeds)
-        stats = {k: zeros for k in ("episodes", "task_success", "return", *episode_keys)}
+        stats = {k: zeros for k in ("overflow", "episodes", "task_success", "return", *episode_keys)}
         explore = jnp.bool_(False) if explore is None else explore
         (c, _, _, stats), traj = jax.lax.scan(step, (c, params, explore, stats), None, length=steps)
         return c, traj, stats

@@ -1,0 +1,240 @@
+"""The feeding env on MuJoCo Warp (issue 22): the same env code on `mjx.put_model(impl="warp")`, gated against
+the JAX env and the PyBullet twin on CPU, Jaco, batch of BATCH. docs/fidelity.md ("MuJoCo Warp backend")
+states the tolerances measured here."""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+
+import pytest
+
+pytest.importorskip("warp")
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from conftest import BATCH, compiled
+from mujoco import mjx
+
+from mjx_assist import make_env
+from mjx_assist.config import EnvConfig, TrainConfig
+from mjx_assist.envs import physics, reward
+from mjx_assist.envs.wrappers import BatchedAutoReset
+
+# seed 5 draws a male (env 0) and a female (env 1) person, on different base poses
+SEED = 5
+
+
+@pytest.fixture(scope="module")
+def pair():
+    return compiled("jaco", impl="jax"), compiled("jaco", impl="warp")
+
+
+@pytest.fixture(scope="module")
+def sync(pair):
+    """Warp states holding a JAX state: positions, velocities, the warm start and what the servo reads from the
+    step before (inertia, bias, passive and constraint forces: MJX leaves those of the last substep's start),
+    with Warp's kinematics at those positions."""
+    warp_env = pair[1].env
+    p = warp_env.physics
+
+    def one(w, j):
+        jd = j.data
+        d = w.data.replace(qpos=jd.qpos, qvel=jd.qvel, qacc_warmstart=jd.qacc_warmstart, qfrc_bias=jd.qfrc_bias,
+                           qfrc_passive=jd.qfrc_passive, qfrc_constraint=jd.qfrc_constraint)
+        d = d.replace(_impl=d._impl.replace(M=jd._impl.M[p._m_rows, p._m_cols]))
+        return w.replace(data=mjx.kinematics(warp_env.model(j.info), d), info=j.info)
+
+    return jax.jit(jax.vmap(one))
+
+
+def _random_actions(seed, steps):
+    keys = jax.random.split(jax.random.PRNGKey(seed), steps)
+    out = []
+    for k in keys:
+        kr, kh = jax.random.split(k)
+        out.append({"robot": jax.random.uniform(kr, (BATCH, 7), minval=-1, maxval=1),
+                    "human": jax.random.uniform(kh, (BATCH, 4), minval=-1, maxval=1)})
+    return out
+
+
+def test_impl_choice_and_bad_input():
+    with pytest.raises(ValueError, match=r"^unknown impl 'mujoco'; valid: jax, warp$"):
+        make_env("jaco", impl="mujoco")
+    with pytest.raises(ValueError, match="needs worlds"):
+        make_env("jaco", impl="warp")
+    with pytest.raises(ValueError, match="the jax impl takes none"):
+        make_env("jaco", worlds=4)
+    with pytest.raises(ValueError, match=r"unknown env.impl 'cuda'"):
+        TrainConfig(env=EnvConfig(impl="cuda"))
+    with pytest.raises(ValueError, match="runs on one device"):
+        TrainConfig(env=EnvConfig(impl="warp")).with_run(devices=2, num_envs=4)
+    assert EnvConfig().impl == "jax"
+
+
+def test_capacity_from_the_scene(pair):
+    """The contact bound is the candidate pairs of Warp's broadphase times the most contacts each pair's
+    collider returns (checked against the colliders' own signatures), and sizes the shared buffer."""
+    from mujoco.mjx.third_party.mujoco_warp._src import collision_primitive as prim
+    from mujoco.mjx.third_party.mujoco_warp._src import collision_primitive_core as core
+
+    checked = 0
+    for (t1, t2), wrapper in prim._PRIMITIVE_COLLISIONS.items():
+        func = getattr(core, wrapper.__name__.removesuffix("_wrapper"), None)
+        if func is None:  # the mesh colliders (no mesh in these scenes; capacity() rejects them)
+            continue
+        out = func.func.__annotations__["return"].__args__
+        dist = out[1] if out[0] is int else out[0]  # box-box returns its count first
+        key = tuple(physics._G(t) for t in sorted((int(t1), int(t2))))
+        assert physics._WARP_PAIR_CONTACTS[key] == (1 if dist is float else dist._length_), key
+        checked += 1
+    assert checked == len(physics._WARP_PAIR_CONTACTS)
+    p = pair[1].env.physics
+    pairs = np.asarray(p.models["male"]._impl.nxn_geom_pair_filtered)
+    assert len(pairs) == 84 and p.ncon >= len(pairs)  # at least one contact per candidate pair
+    assert p.naconmax == p.ncon * BATCH and p.data0._impl.contact__geom.shape[0] == p.naconmax
+    assert p.data0._impl.efc__force.shape == (p.nefc,)
+
+
+def test_step_by_step_matches_jax(pair, sync):
+    """From the same states (the reset, then along a JAX trajectory of random actions) one Warp step lands where
+    one JAX step does. Both run float32 with the scene's 4 solver iterations; their unconverged contact solves
+    differ where food particles collide, and the servo feeds that load forward (measured: joints 2e-7 rad
+    typical, up to 1.1e-4 at such an event; food 1e-3 m). So every step gets 5e-4 rad (1.7 % of the
+    largest step, 0.03 rad) and food 3 mm, and the median step 1e-5 rad."""
+    cj, cw = pair
+    env = cj.env
+    keys = jax.random.split(jax.random.PRNGKey(SEED), BATCH)
+    j, w = cj.reset(keys), cw.reset(keys)
+    np.testing.assert_array_equal(np.asarray(j.info["female"]), [False, True])
+    for name in ("robot", "human"):
+        np.testing.assert_allclose(np.asarray(w.obs[name]), np.asarray(j.obs[name]), atol=1e-5)
+    # each env's person reaches Warp's per-world model arrays: the mouths (7 cm apart between the genders)
+    # sit where the JAX env puts them
+    np.testing.assert_allclose(np.asarray(w.data.site_xpos[:, env.site_mouth]),
+                               np.asarray(j.data.site_xpos[:, env.site_mouth]), atol=1e-5)
+    mouth = np.asarray(w.data.site_xpos[:, env.site_mouth])
+    assert abs(mouth[0, 2] - mouth[1, 2]) > 0.03, mouth
+    # so does each env's robot base pose (Jaco's bank has one mount; env 1's is moved 5 cm and turned)
+    base_pos = j.info["base_pos"].at[1].add(jnp.array([0.05, 0.0, 0.0]))
+    base_quat = j.info["base_quat"].at[1].set(jnp.array([np.cos(0.05), 0.0, 0.0, np.sin(0.05)]))
+    j = j.replace(info={**j.info, "base_pos": base_pos, "base_quat": base_quat})
+    food, joints = env.food_qadr[:, None] + np.arange(3), []
+    for t, a in enumerate(_random_actions(6, 8)):
+        j1, w1 = cj.step(j, a), cw.step(sync(w, j), a)
+        if t == 0:
+            np.testing.assert_allclose(np.asarray(w1.data.xpos[:, env.body_base]), np.asarray(base_pos), atol=1e-6)
+            np.testing.assert_allclose(np.asarray(w1.data.xquat[:, env.body_base]), np.asarray(base_quat), atol=1e-6)
+            np.testing.assert_allclose(np.asarray(w1.data.site_xpos[:, env.site_spoon]),
+                                       np.asarray(j1.data.site_xpos[:, env.site_spoon]), atol=1e-4)
+        dq = np.abs(np.asarray(w1.data.qpos) - np.asarray(j1.data.qpos))
+        joints.append(max(dq[:, env.r_qadr].max(), dq[:, env.h_qadr].max()))
+        assert joints[-1] < 5e-4 and dq[:, food].max() < 3e-3, (t, joints[-1], dq[:, food].max())
+        np.testing.assert_allclose(np.asarray(w1.reward), np.asarray(j1.reward), atol=1e-4)
+        np.testing.assert_allclose(np.asarray(w1.obs["robot"]), np.asarray(j1.obs["robot"]), atol=1e-3)
+        assert not np.asarray(w1.metrics["overflow"]).any()
+        j, w = j1, w1
+    # away from food collisions the two agree to float32 rounding (a wrong inertia or load is off every step)
+    assert np.median(joints) < 1e-5, joints
+
+
+def test_episode_statistics_match_jax(pair):
+    """20 steps from the same resets, zero and random actions, each engine on its own: the parity suite's
+    tolerances (6 mm of distance per step, 0.02 rad of joint angle), hence the episode sums of the distance
+    and EE-speed terms within 20 steps' worth; the same food eaten, spilled and touched; the same actions."""
+    cj, cw = pair
+    steps = 20
+    zero = {"robot": jnp.zeros((BATCH, 7)), "human": jnp.zeros((BATCH, 4))}
+    for actions in ([zero] * steps, _random_actions(7, steps)):
+        keys = jax.random.split(jax.random.PRNGKey(SEED + 1), BATCH)
+        sums = {}
+        for name, c in (("jax", cj), ("warp", cw)):
+            s, total = c.reset(keys), {}
+            for a in actions:
+                s = c.step(s, a)
+                for k in ("return", *reward.TERMS, "eaten", "spilled", "hit", "overflow"):
+                    v = s.reward if k == "return" else s.metrics[k]
+                    total[k] = total.get(k, 0.0) + np.asarray(v, np.float64)
+            sums[name] = total, np.asarray(s.data.qpos)
+        (tj, qj), (tw, qw) = sums["jax"], sums["warp"]
+        env = cj.env
+        np.testing.assert_allclose(qw[:, env.r_qadr], qj[:, env.r_qadr], atol=0.02)
+        np.testing.assert_allclose(tw["distance"], tj["distance"], atol=steps * 6e-3)
+        np.testing.assert_allclose(tw["ee_velocity"], tj["ee_velocity"], atol=steps * 0.015 * 0.25)
+        np.testing.assert_allclose(tw["action"], tj["action"], rtol=1e-5)
+        for k in ("eaten", "spilled", "hit", "food", "food_hit"):
+            np.testing.assert_array_equal(tw[k], tj[k], err_msg=k)
+        np.testing.assert_allclose(tw["return"], tj["return"], atol=steps * (6e-3 + 0.015 * 0.25) + 0.05)
+        assert tw["overflow"].sum() == 0
+    assert tj["action"].min() < -0.1  # the random actions were penalised (the sums compared are not all zero)
+
+
+def test_spoon_on_face_forces_match_jax(pair, sync):
+    """The spoon pushed into the face (parity_cases.press_on_face): Warp reads the spoon-on-person force from
+    its own constraint rows, nonzero and, from the same states, near the JAX env's; the force terms follow it."""
+    pytest.importorskip("pybullet")
+    sys.path.insert(0, str(pathlib.Path(__file__).parent / "parity"))
+    import parity_cases as cases
+
+    cj, cw = pair
+    state, push = cases.press_on_face(cj, cases.start(cj, seed=13), speed=0.0)
+    action = {"robot": jnp.asarray(push), "human": jnp.zeros((BATCH, 4))}
+    w = cw.reset(jax.random.split(jax.random.PRNGKey(13), BATCH))
+    j, f_j, f_w = state, [], []
+    for _ in range(4):
+        j1, w1 = cj.step(j, action), cw.step(sync(w, j), action)
+        f_j.append(np.asarray(j1.obs["human"][:, 22]))
+        f_w.append(np.asarray(w1.obs["human"][:, 22]))
+        np.testing.assert_allclose(np.asarray(w1.metrics["force"]), -0.01 * np.asarray(w1.info["total_force_on_human"]),
+                                   rtol=1e-5, atol=1e-7)
+        np.testing.assert_allclose(np.asarray(w1.obs["robot"][:, 24]), f_w[-1])
+        j, w = j1, w1
+    f_j, f_w = np.array(f_j), np.array(f_w)
+    assert (f_w.sum(0) > 1.0).all(), f_w  # every env presses
+    # the first step's contact starts cold and 4 Newton iterations leave its force 16 % apart (measured 4.4
+    # against 5.2 N); once warm-started (step 4, after a bounce) they agree to 0.5 %
+    np.testing.assert_allclose(f_w.sum(0), f_j.sum(0), rtol=0.25)
+    np.testing.assert_allclose(f_w[-1], f_j[-1], rtol=0.02, atol=1e-3)
+
+
+def test_overflow_is_reported():
+    """A batch larger than the worlds the env was sized for overflows Warp's shared contact buffer; the env
+    flags it (metrics["overflow"]) instead of stepping on with contacts lost, and the batch it was sized for
+    does not."""
+    env = make_env("jaco", impl="warp", worlds=1)
+    reset = jax.jit(jax.vmap(env.reset))
+    assert not np.asarray(reset(jax.random.split(jax.random.PRNGKey(0), 1)).metrics["overflow"]).any()
+    # about 20 contacts per env at rest (the food in the scoop), so 8 envs need more than one env's bound
+    assert env.physics.ncon < 8 * 15
+    out = reset(jax.random.split(jax.random.PRNGKey(0), 8))
+    assert np.asarray(out.metrics["overflow"]).all()
+
+
+def test_auto_reset_keeps_the_shared_buffer(pair):
+    """BatchedAutoReset restarts a finished Warp env (one of the batch, the training loop's staggered path)
+    while keeping the contact buffer all envs share; the other env steps on."""
+    cw = pair[1]
+    wrapped = BatchedAutoReset(cw.env, max_resets=1)
+    keys = jax.random.split(jax.random.PRNGKey(SEED), BATCH)
+    state = cw.reset(keys)
+    state = state.replace(info={**state.info, "step": jnp.array([cw.env.episode_steps - 1, 3], jnp.int32)})
+    out = jax.jit(wrapped.step)(state, cw.zeros())
+    np.testing.assert_array_equal(np.asarray(out.done), [True, False])
+    np.testing.assert_array_equal(np.asarray(out.info["step"]), [0, 4])
+    fresh = cw.reset(jax.vmap(jax.random.fold_in)(state.info["key"], jnp.full(BATCH, cw.env.episode_steps)))
+    np.testing.assert_allclose(np.asarray(out.data.qpos[0]), np.asarray(fresh.data.qpos[0]), atol=1e-6)
+    assert out.data._impl.contact__geom.shape == state.data._impl.contact__geom.shape
+    # the stepped env carries on from its own state, and the next batched step runs
+    again = cw.step(out, cw.zeros())
+    assert np.isfinite(np.asarray(again.obs["robot"])).all()
+
+
+@pytest.mark.parametrize("name", ["test_rollout_tracks_twin_and_control_law", "test_spoon_pressed_on_face_forces"])
+def test_pybullet_parity_on_warp(pair, name):
+    """The PyBullet-twin checks the JAX env passes (tests/parity), run on the Warp env for Jaco."""
+    pytest.importorskip("pybullet")
+    sys.path.insert(0, str(pathlib.Path(__file__).parent / "parity"))
+    import test_parity
+
+    getattr(test_parity, name)(pair[1])
