@@ -5,6 +5,9 @@ Each measurement jits one `lax.scan` of `--steps` batched steps with uniform ran
 resets, runs it once to compile, then times `--repeats` runs. Results print as a markdown table and, with
 `--out`, as JSON lines.
 
+`--impl jax warp` times both MJX implementations side by side (MuJoCo Warp's contact buffer sized for the
+batch), each JSON line naming its `impl`.
+
 `--engine pybullet` times the PyBullet twin instead (mjx_assist/parity: one process pinned to one core,
 the same random actions, the reference reward every step); `--engine both` runs both on this machine and
 prints the ratio of MJX env steps/s to one PyBullet process's.
@@ -19,7 +22,7 @@ import time
 import jax
 import mujoco
 
-from mjx_assist.envs import ROBOTS, make_env, mjx_patch
+from mjx_assist.envs import IMPLS, ROBOTS, make_env, mjx_patch
 from mjx_assist.envs.wrappers import BatchedAutoReset
 from mjx_assist.studies.rollout import scripted_policy
 
@@ -63,8 +66,8 @@ def make_rollout(env, batch: int, steps: int):
     return jax.jit(rollout)
 
 
-def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "faithful") -> dict:
-    env = make_env(robot, model_edit=VARIANTS[variant])
+def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "faithful", impl: str = "jax") -> dict:
+    env = make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
     fn = make_rollout(env, batch, steps)
     t0 = time.perf_counter()
     jax.block_until_ready(fn(jax.random.PRNGKey(0)))
@@ -77,6 +80,7 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
     best = min(times)
     return {
         "robot": robot,
+        "impl": impl,
         "variant": variant,
         "fusion_barrier": mjx_patch.APPLIED,
         "batch": batch,
@@ -95,6 +99,8 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=100, help="env steps per timed rollout")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--variant", nargs="+", default=["faithful"], choices=list(VARIANTS))
+    p.add_argument("--impl", nargs="+", default=["jax"], choices=list(IMPLS),
+                   help="MJX implementations to time side by side (warp needs warp-lang)")
     p.add_argument("--out", help="append results as JSON lines to this file")
     p.add_argument("--engine", default="mjx", choices=["mjx", "pybullet", "both"])
     p.add_argument("--pybullet-steps", type=int, default=1000, help="env steps of the timed PyBullet run")
@@ -108,6 +114,7 @@ def main(argv=None):
             from mjx_assist.parity.speed import pybullet_steps_per_s
         except ImportError as e:
             p.error(f"--engine {args.engine} needs pybullet (pip install pybullet, or the test extra): {e}")
+    # engine "mjx" is MJX's JAX implementation, "mjx-warp" MuJoCo Warp through MJX
     print("| robot | engine | variant | barrier | batch | device | compile (s) | env steps/s |")
     print("|---|---|---|---|---|---|---|---|")
     for robot in robots:
@@ -115,13 +122,15 @@ def main(argv=None):
         if args.engine != "pybullet":
             for variant in args.variant:
                 for batch in args.batch:
-                    res = measure(robot, batch, args.steps, args.repeats, variant)
-                    results.append(res)
-                    print(
-                        f"| {robot} | mjx | {variant} | {res['fusion_barrier']} | {batch} | {res['device']} | "
-                        f"{res['compile_s']} | {res['env_steps_per_s']:,} |",
-                        flush=True,
-                    )
+                    for impl in args.impl:
+                        res = measure(robot, batch, args.steps, args.repeats, variant, impl)
+                        results.append(res)
+                        print(
+                            f"| {robot} | {'mjx' if impl == 'jax' else 'mjx-' + impl} | {variant} | "
+                            f"{res['fusion_barrier']} | {batch} | "
+                            f"{res['device']} | {res['compile_s']} | {res['env_steps_per_s']:,} |",
+                            flush=True,
+                        )
         if args.engine != "mjx":
             pb_res = pybullet_steps_per_s(robot, args.pybullet_steps)
             results.append(pb_res)
@@ -129,7 +138,8 @@ def main(argv=None):
             for res in results[:-1]:
                 ratio = res["env_steps_per_s"] / pb_res["env_steps_per_s"]
                 res["pybullet_ratio"] = round(ratio, 2)
-                print(f"ratio {robot}: MJX {res['device']} batch {res['batch']} / one PyBullet process = {ratio:,.2f}")
+                print(f"ratio {robot}: MJX ({res['impl']}) {res['device']} batch {res['batch']} / one PyBullet process "
+                      f"= {ratio:,.2f}")
         if args.out:
             with open(args.out, "a") as f:
                 for res in results:
