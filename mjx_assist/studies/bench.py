@@ -58,10 +58,10 @@ def make_rollout(env, batch: int, steps: int):
         def body(state, key):
             action = policy(state.obs, key)
             state = wrapped.step(state, action)
-            return state, state.reward.mean()
+            return state, (state.reward.mean(), state.metrics["overflow"].max())
 
-        state, rewards = jax.lax.scan(body, state, jax.random.split(key_act, steps))
-        return rewards.mean()
+        state, (rewards, lost) = jax.lax.scan(body, state, jax.random.split(key_act, steps))
+        return rewards.mean(), lost.max()
 
     return jax.jit(rollout)
 
@@ -70,13 +70,15 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
     env = make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
     fn = make_rollout(env, batch, steps)
     t0 = time.perf_counter()
-    jax.block_until_ready(fn(jax.random.PRNGKey(0)))
+    lost = [jax.block_until_ready(fn(jax.random.PRNGKey(0)))[1]]
     compile_s = time.perf_counter() - t0
     times = []
     for r in range(repeats):
         t0 = time.perf_counter()
-        jax.block_until_ready(fn(jax.random.PRNGKey(r + 1)))
+        lost.append(jax.block_until_ready(fn(jax.random.PRNGKey(r + 1)))[1])
         times.append(time.perf_counter() - t0)
+    if max(float(x) for x in lost) > 0:  # a backend that dropped contacts would time other physics
+        raise RuntimeError(f"{impl} lost contacts or constraint rows at batch {batch}: no measurement")
     best = min(times)
     return {
         "robot": robot,
