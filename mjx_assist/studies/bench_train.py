@@ -24,13 +24,13 @@ import jax.numpy as jnp
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
-from mjx_assist.envs import ROBOTS
+from mjx_assist.envs import IMPLS, ROBOTS
 from mjx_assist.training import make_trainer
 
 STARTS = ("staggered", "lockstep")
 
 
-def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None):
+def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax"):
     run = {"log_every": epochs, "checkpoint_every": epochs}
     if num_envs:
         run["num_envs"] = num_envs
@@ -38,7 +38,7 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None)
         run["stagger_starts"] = starts == "staggered"
     if steps_per_env:
         run["steps_per_env"] = steps_per_env
-    cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot), **run)
+    cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot, impl=impl), **run)
     trainer = make_trainer(cfg)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
@@ -55,6 +55,9 @@ def measure(cfg, compiled, carry, epochs, repeats):
         carry, m = compiled(carry, jnp.int32(epochs))
         jax.block_until_ready(m)
         best = min(best, time.perf_counter() - t0)
+        lost = m.get("perf/physics_overflow")
+        if lost is not None and bool(jnp.any(lost > 0)):  # other physics than the task's: not a figure
+            raise RuntimeError(f"{cfg.env.impl} lost contacts or constraint rows: no measurement")
     return epochs * cfg.steps_per_epoch / best, best / epochs
 
 
@@ -68,6 +71,7 @@ def main(argv=None):
     p.add_argument("--epochs", type=int, default=2, help="epochs per timed call")
     p.add_argument("--repeats", type=int, default=2)
     p.add_argument("--starts", nargs="+", choices=STARTS, help="episode starts to measure; default: the preset's")
+    p.add_argument("--impl", nargs="+", default=["jax"], choices=list(IMPLS), help="physics backends to time")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for flag, values, valid in (("robot", [args.robot], ROBOTS), ("method", args.method, METHODS),
@@ -77,21 +81,21 @@ def main(argv=None):
                 p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
     if min(n or 1 for n in args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
         p.error("--num-envs, --epochs and --repeats must be at least 1")
-    jobs = [(m, n, st) for m in args.method for n in args.num_envs for st in (args.starts or [None])]
+    jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
-    print(f"| method | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
-    print("|---|---|---|---|---|---|---|")
-    for method, n, starts in jobs:
+    print(f"| impl | method | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
+    print("|---|---|---|---|---|---|---|---|")
+    for impl, method, n, starts in jobs:
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
-                                                  starts)
+                                                  starts, impl)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
-        print(f"| {method} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
+        print(f"| {impl} | {method} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
               flush=True)
         if args.out:
             with open(args.out, "a") as f:
-                f.write(json.dumps({"robot": args.robot, "method": method, "preset": args.preset, "num_envs": n,
+                f.write(json.dumps({"robot": args.robot, "impl": impl, "method": method, "preset": args.preset, "num_envs": n,
                                     "starts": starts, "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
                                     "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
