@@ -198,17 +198,21 @@ def test_spoon_on_face_forces_match_jax(pair, sync):
     np.testing.assert_allclose(f_w[-1], f_j[-1], rtol=0.02, atol=1e-3)
 
 
-def test_overflow_is_reported():
-    """A batch larger than the worlds the env was sized for overflows Warp's shared contact buffer; the env
-    flags it (metrics["overflow"]) instead of stepping on with contacts lost, and the batch it was sized for
-    does not."""
+def test_overflow_is_flagged_and_a_larger_batch_refused():
+    """The env flags lost contacts or rows (metrics["overflow"]) from Warp's counts: a state at rest is clean, and
+    each count past its capacity sets the flag. A batch larger than the worlds the buffer was sized for is
+    refused before it runs (past its buffers a CPU run of Warp crashed this suite once, 2026-12-17)."""
     env = make_env("jaco", impl="warp", worlds=1)
-    reset = jax.jit(jax.vmap(env.reset))
-    assert not np.asarray(reset(jax.random.split(jax.random.PRNGKey(0), 1)).metrics["overflow"]).any()
-    # about 20 contacts per env at rest (the food in the scoop), so 8 envs need more than one env's bound
-    assert env.physics.ncon < 8 * 15
-    out = reset(jax.random.split(jax.random.PRNGKey(0), 8))
-    assert np.asarray(out.metrics["overflow"]).all()
+    state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), 1))
+    assert not np.asarray(state.metrics["overflow"]).any()
+    p, i = env.physics, state.data._impl
+    assert 0 < int(i.nacon[0]) <= p.naconmax and 0 < int(i.nefc[0]) <= p.njmax  # food resting in the scoop
+    assert not np.asarray(p.overflow(state.data)).any()
+    for field, count in (("nacon", p.naconmax + 1), ("ncollision", p.naconmax + 1), ("nefc", p.njmax + 1)):
+        lost = state.data.replace(_impl=i.replace(**{field: jnp.full_like(getattr(i, field), count)}))
+        assert np.asarray(p.overflow(lost)).all(), field
+    with pytest.raises(ValueError, match="a batch of 8 envs exceeds the 1 this MuJoCo Warp env was sized for"):
+        BatchedAutoReset(env).reset(jax.random.split(jax.random.PRNGKey(0), 8))
 
 
 def test_auto_reset_keeps_the_shared_buffer(pair):
@@ -238,3 +242,18 @@ def test_pybullet_parity_on_warp(pair, name):
     import test_parity
 
     getattr(test_parity, name)(pair[1])
+
+
+def test_training_stops_when_the_physics_loses_contacts(tmp_path, monkeypatch):
+    """train() on the Warp env stops with an error naming the epochs in which the physics lost contacts
+    (here made to report a loss on every step) and writes no checkpoint that evaluation could read."""
+    from mjx_assist.training import train
+
+    cfg = TrainConfig.preset("paper", method="ppo-ppo", env=EnvConfig(impl="warp"), num_envs=2, steps_per_env=2,
+                             total_steps=8, log_every=1, checkpoint_every=1, run_dir=str(tmp_path / "run"))
+    env = make_env("jaco", impl="warp", worlds=2)
+    monkeypatch.setattr(env.physics, "overflow", lambda d: jnp.ones((), bool))
+    with pytest.raises(RuntimeError, match=r"lost contacts or constraint rows in epochs 1-1 .*sized for 2 envs"):
+        train(cfg, env=env)
+    checkpoints = tmp_path / "run" / "checkpoints"
+    assert not checkpoints.exists() or not any(checkpoints.iterdir())

@@ -23,6 +23,7 @@ class BatchedAutoReset:
         self.max_resets = max_resets
 
     def reset(self, keys: jax.Array):
+        _check_batch(self.env, keys.shape[0])
         return jax.vmap(self.env.reset)(keys)
 
     def step(self, state, action):
@@ -32,6 +33,7 @@ class BatchedAutoReset:
         """(next state, stepped state): the second is the state the step reached, before any reset
         replaced it. Learners bootstrap their value targets from its observation where an episode was cut
         by the time limit, and read the finished episode's info (task success) from it."""
+        _check_batch(self.env, state.done.shape[0])
         stepped = jax.vmap(self.env.step)(state, action)
         batch = stepped.done.shape[0]
         keys = jax.vmap(lambda k, t: jax.random.fold_in(k, t))(stepped.info["key"], stepped.info["step"])
@@ -61,6 +63,15 @@ class BatchedAutoReset:
 
     def __getattr__(self, name):
         return getattr(self.env, name)
+
+
+def _check_batch(env, batch: int):
+    """MuJoCo Warp's contact buffer holds `worlds` envs: a larger batch is refused before it runs (Warp flags
+    the contacts it cannot store, but past its buffers a CPU run has also crashed)."""
+    worlds = getattr(env, "worlds", None)
+    if worlds is not None and batch > worlds:
+        raise ValueError(f"a batch of {batch} envs exceeds the {worlds} this MuJoCo Warp env was sized for "
+                         "(make_env(..., worlds=))")
 
 
 def _merge(fn, stepped, fresh):

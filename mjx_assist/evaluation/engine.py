@@ -73,6 +73,19 @@ def network_ident(run, agent: str):
     return type(learner).__qualname__, name, family, latent, run.env.obs_size[agent], run.env.action_size[agent]
 
 
+class Frame:
+    """One recorded step of an episode, as much of a FeedingState as rendering reads (`data.qpos`, `info`)."""
+
+    def __init__(self, qpos, info):
+        self.data = _Positions(qpos)
+        self.info = info
+
+
+@dataclass(frozen=True)
+class _Positions:
+    qpos: Any
+
+
 class Engine:
     """Evaluates pairings on one env. `run(pairings)` -> one dict per pairing of per-episode numpy arrays:
     "return", each reward term of the env's metrics, "task_success" (at the end) and, with a behaviour
@@ -136,7 +149,7 @@ class Engine:
         if record:  # [T, P, ...] per chunk: episode 0 of each pairing at every step
             states = jax.tree.map(lambda *x: np.concatenate(x, axis=1), *[o["states"] for o in outs])
             for k, r in enumerate(results):
-                r["states"] = [jax.tree.map(lambda x, k=k, t=t: x[t, k], states) for t in range(self.steps)]
+                r["states"] = [Frame(*jax.tree.map(lambda x, k=k, t=t: x[t, k], states)) for t in range(self.steps)]
         return results
 
     def _inputs(self, p: Pairing, z_dim: int):
@@ -198,7 +211,9 @@ class Engine:
                 if behaviour is not None:
                     new.update(behaviour(state, action))
                 sums = {k: v + new[k] for k, v in sums.items()}
-                frame = jax.tree.map(lambda v: split(v)[:, 0], state) if record else None
+                # what a renderer reads (positions, the episode's person and robot base), not the whole state:
+                # smaller, and free of MuJoCo Warp's contact buffer, which all envs share
+                frame = jax.tree.map(lambda v: split(v)[:, 0], (state.data.qpos, state.info)) if record else None
                 return (state, sums), frame
 
             n = pairs * episodes
