@@ -18,10 +18,10 @@ for i in $(seq 90); do [ -f "$LIVE/.wp/p1/part" ] && [ -f "$LIVE/.wp/p2/part" ] 
 cat "$LIVE/.wp/p1/part" "$LIVE/.wp/p2/part" > /tmp/warp.zip && mkdir -p /tmp/site-warp && (cd /tmp/site-warp && unzip -q -o /tmp/warp.zip)
 log "warp-lang unpacked rc=$?"
 ( cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
-  python -m mjx_assist.studies.bench --robot jaco --batch 8192 16384 32768 --steps 50 --repeats 2 --impl warp \
-    --out $R/bench_impl.jsonl > $R/bench_warp.log 2>&1; log "bench warp rc=$?"
-  python -m mjx_assist.studies.bench --robot jaco --batch 8192 --steps 50 --repeats 2 --impl jax \
-    --out $R/bench_impl.jsonl > $R/bench_jax.log 2>&1; log "bench jax rc=$?" )
+  for spec in "warp 8192" "jax 8192" "warp 32768" "warp 16384"; do set -- $spec
+    python -m mjx_assist.studies.bench --robot jaco --batch $2 --steps 50 --repeats 2 --impl $1 \
+      --out $R/bench_impl.jsonl >> $R/bench_$1.log 2>&1; log "bench $1 $2 rc=$?"
+  done )
 # training throughput on both backends (fast preset, Jaco): one PPO and one TD3 method
 ( cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
   python -m mjx_assist.studies.bench_train --robot jaco --method ppo-lppo-adv td3-ltd3-adv --impl warp jax \

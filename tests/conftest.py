@@ -9,6 +9,12 @@ import os
 _CACHE_HOME = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
 os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.join(_CACHE_HOME, "mjx_assist", "jax"))
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "2")
+# The suite's time is XLA compiling MJX programs on one core per process. LLVM's level 1 instead of 3 compiles
+# them about 20 % faster at the same run time for the tests' tiny batches (Jaco's batch-2 step on 2 cores:
+# 42 s instead of 53 s, 50 steps in 0.64 s against 0.79 s); level 0 saves a little more but runs 3x slower.
+# Subprocesses (train.py, eval.py, the protocol) inherit it. XLA_FLAGS set by the caller win.
+if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + " --xla_backend_optimization_level=1").strip()
 
 import jax
 import jax.numpy as jnp
@@ -58,3 +64,15 @@ def robot_env(request) -> Compiled:
 @pytest.fixture(scope="session")
 def jaco() -> Compiled:
     return compiled("jaco")
+
+
+# Files by their cold-cache time, slowest first (measured 2026-12-17, 2 cores): with `-n 2 --dist loadfile
+# --no-loadscope-reorder` (the README's command) the two workers start on the longest files and the short
+# ones fill in after, so neither worker is left with a long file at the end.
+_SLOWEST_FIRST = ("test_train_cli.py", "test_protocol.py", "test_integrations.py", "test_td3.py", "test_training.py",
+                  "test_env.py", "test_sharding.py", "test_warp.py", "test_cli.py", "test_parity.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(_SLOWEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: a file's tests stay in order
