@@ -73,6 +73,10 @@ def network_ident(run, agent: str):
     return type(learner).__qualname__, name, family, latent, run.env.obs_size[agent], run.env.action_size[agent]
 
 
+def _warp(env) -> bool:
+    return getattr(env, "impl", "jax") == "warp"
+
+
 class Frame:
     """One recorded step of an episode, as much of a FeedingState as rendering reads (`data.qpos`, `info`)."""
 
@@ -149,7 +153,8 @@ class Engine:
         if record:  # [T, P, ...] per chunk: episode 0 of each pairing at every step
             states = jax.tree.map(lambda *x: np.concatenate(x, axis=1), *[o["states"] for o in outs])
             for k, r in enumerate(results):
-                r["states"] = [Frame(*jax.tree.map(lambda x, k=k, t=t: x[t, k], states)) for t in range(self.steps)]
+                frames = [jax.tree.map(lambda x, k=k, t=t: x[t, k], states) for t in range(self.steps)]
+                r["states"] = [Frame(*f) for f in frames] if _warp(self.env) else frames
         return results
 
     def _inputs(self, p: Pairing, z_dim: int):
@@ -211,9 +216,10 @@ class Engine:
                 if behaviour is not None:
                     new.update(behaviour(state, action))
                 sums = {k: v + new[k] for k, v in sums.items()}
-                # what a renderer reads (positions, the episode's person and robot base), not the whole state:
-                # smaller, and free of MuJoCo Warp's contact buffer, which all envs share
-                frame = jax.tree.map(lambda v: split(v)[:, 0], (state.data.qpos, state.info)) if record else None
+                # under MuJoCo Warp, what a renderer reads (positions, the episode's person and robot base): the
+                # state's contact buffer is shared by all envs and cannot be cut per env
+                kept = (state.data.qpos, state.info) if _warp(env) else state
+                frame = jax.tree.map(lambda v: split(v)[:, 0], kept) if record else None
                 return (state, sums), frame
 
             n = pairs * episodes
