@@ -265,6 +265,12 @@ class TrainConfig:
 
     # ------------------------------------------------------------------------------------- derived sizes
     @property
+    def env_worlds(self) -> int | None:
+        """make_env's `worlds` for this run: MuJoCo Warp's contact buffer serves every env of every seed
+        stepped together; None for the JAX backend."""
+        return self.run.num_envs * self.run.num_seeds if self.env.impl == "warp" else None
+
+    @property
     def steps_per_epoch(self) -> int:
         return self.run.num_envs * self.run.steps_per_env
 

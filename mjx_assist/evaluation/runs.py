@@ -27,8 +27,7 @@ class LoadedRun:
         wanted = (e.robot, e.robot_angles, e.impl)
         if env is None or tuple(getattr(env, k, w) for k, w in zip(("robot", "robot_angles", "impl"), wanted)) != wanted:
             # under Warp, the training batch sizes the contact buffer; the engine's chunks stay within it
-            worlds = self.cfg.run.num_envs * self.cfg.run.num_seeds if e.impl == "warp" else None
-            env = make_env(e.robot, human=e.human, robot_angles=e.robot_angles, impl=e.impl, worlds=worlds)
+            env = make_env(e.robot, human=e.human, robot_angles=e.robot_angles, impl=e.impl, worlds=self.cfg.env_worlds)
         self.env = env
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
         like = jax.eval_shape(self._init_policies)

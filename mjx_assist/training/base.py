@@ -45,10 +45,8 @@ class TrainerBase:
     def __init__(self, cfg: TrainConfig, env=None):
         self.cfg = cfg
         if env is None:
-            # Warp's contact buffer serves every env of every seed stepped together
-            worlds = cfg.run.num_envs * cfg.run.num_seeds if cfg.env.impl == "warp" else None
             env = make_env(cfg.env.robot, human=cfg.env.human, robot_angles=cfg.env.robot_angles,
-                           impl=cfg.env.impl, worlds=worlds)
+                           impl=cfg.env.impl, worlds=cfg.env_worlds)
         self.env = env
         self.method = METHODS[cfg.method]
         self.num_seeds, self.num_envs = cfg.run.num_seeds, cfg.run.num_envs
