@@ -26,4 +26,4 @@ log "warp-lang unpacked rc=$?"
 ( cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
   python -m mjx_assist.studies.bench_train --robot jaco --method ppo-lppo-adv td3-ltd3-adv --impl warp jax \
     --epochs 4 --repeats 2 --out $R/bench_train_impl.jsonl > $R/bench_train.log 2>&1; log "bench_train rc=$?" )
-touch $R/DONE
+[ -n "${NO_DONE:-}" ] || touch $R/DONE  # a combined job (gpu_combo.sh) goes on

@@ -69,8 +69,8 @@ def jaco() -> Compiled:
 # Files by their cold-cache time, slowest first (measured 2026-12-17, 2 cores): with `-n 2 --dist loadfile
 # --no-loadscope-reorder` (the README's command) the two workers start on the longest files and the short
 # ones fill in after, so neither worker is left with a long file at the end.
-_SLOWEST_FIRST = ("test_train_cli.py", "test_protocol.py", "test_integrations.py", "test_td3.py", "test_training.py",
-                  "test_env.py", "test_sharding.py", "test_warp.py", "test_cli.py", "test_parity.py")
+_SLOWEST_FIRST = ("test_train_cli.py", "test_integrations.py", "test_protocol.py", "test_training.py", "test_td3.py",
+                  "test_sharding.py", "test_env.py", "test_warp.py", "test_cli.py", "test_parity.py")
 
 
 def pytest_collection_modifyitems(items):

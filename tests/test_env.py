@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 import pytest
-from conftest import BATCH, compiled
+from conftest import BATCH
 
 from mjx_assist import make_env
 from mjx_assist.envs import reward
@@ -417,18 +417,6 @@ def test_bad_actions_and_names(jaco):
         make_env("kuka")
     with pytest.raises(ValueError, match="valid: active, static"):
         make_env("jaco", human="sleepy")
-
-
-def test_static_human_ignores_human_action():
-    c = compiled("jaco", human="static")
-    state = c.start(seed=17)
-    a = {"robot": jnp.zeros((BATCH, 7)), "human": jnp.ones((BATCH, 4))}
-    h0 = np.asarray(state.data.qpos[:, c.env.h_qadr])
-    for _ in range(3):
-        state = c.step(state, a)
-    np.testing.assert_allclose(np.asarray(state.data.qpos[:, c.env.h_qadr]), h0, atol=2e-3)
-    # the action penalty counts only the robot's action
-    np.testing.assert_allclose(np.asarray(state.metrics["action"]), 0.0)
 
 
 def test_auto_reset_restarts_finished_episodes_from_their_own_keys():

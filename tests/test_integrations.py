@@ -132,6 +132,20 @@ def test_check_env_passes(env_id):
     env.close()
 
 
+def test_static_human_ignores_human_action():
+    """The person of the robot-only ids (human="static") holds the head where the episode started whatever
+    the human action; here, beside the gym tests of those ids, because they compile the same batched env."""
+    c = compiled("jaco", human="static")
+    state = c.start(seed=17)
+    a = {"robot": jnp.zeros((BATCH, 7)), "human": jnp.ones((BATCH, 4))}
+    h0 = np.asarray(state.data.qpos[:, c.env.h_qadr])
+    for _ in range(3):
+        state = c.step(state, a)
+    np.testing.assert_allclose(np.asarray(state.data.qpos[:, c.env.h_qadr]), h0, atol=2e-3)
+    # the action penalty counts only the robot's action
+    np.testing.assert_allclose(np.asarray(state.metrics["action"]), 0.0)
+
+
 @pytest.mark.parametrize("env_id", [ROBOT_ONLY, TWO_AGENTS])
 def test_gym_rollout_equals_native(env_id):
     """reset(seed=s) is env.reset(PRNGKey(s)); each step is env.step on the same actions; later unseeded resets

@@ -61,9 +61,11 @@ def script(name):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """A PPO and a TD3 run (2 epochs of 20 steps) with their eval.json and the two cross-play pairings; then a
-    copy of the PPO run resumed to 4 epochs beside an uninterrupted 4-epoch run. Each phase waits for the one
-    before (no process reads a run directory another writes), ordered so that every program compiles once."""
+    """A PPO and a TD3 run (2 epochs of 20 steps); then, side by side, eval.py on the PPO run's own pairing and
+    on the two cross-play pairings, and a copy of the PPO run resumed to 4 epochs beside an uninterrupted
+    4-epoch run. No process reads a run directory another writes (the copy is taken before the evaluations
+    write eval.json), and every program compiles once: the second phase finds the env reset and the PPO
+    training program in the compilation cache; each evaluation's network pair is its own program."""
     from mjx_assist.training.checkpoint import read_config, write_config
 
     base = tmp_path_factory.mktemp("cli")
@@ -71,18 +73,16 @@ def runs(tmp_path_factory):
     outputs = {}
     phases = [
         {m: ("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()},
-        # one evaluation alone first, so that the others read its env step from the cache
-        {PPO: ("eval.py", "--checkpoint", str(dirs[PPO]), "--episodes", "2")},
-        {TD3: ("eval.py", "--checkpoint", str(dirs[TD3]), "--episodes", "2"),
+        {PPO: ("eval.py", "--checkpoint", str(dirs[PPO]), "--episodes", "2"),
          "ppo+td3": ("eval.py", "--checkpoint", str(dirs[PPO]), "--receiver", str(dirs[TD3]), "--episodes", "2",
                      "--z", "0.9", "-0.9", "--json", str(base / "ppo+td3.json"), "--video", str(base / "cross.mp4")),
-         "td3+ppo": ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
-                     "--json", str(base / "td3+ppo.json"))},
-        {"resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80"),
+         TD3: ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
+               "--json", str(base / "td3+ppo.json")),
+         "resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80"),
          "full": ("train.py", *TINY, "--method", PPO, "--total-steps", "80", "--run-dir", str(base / "full"))},
     ]
     for i, phase in enumerate(phases):
-        if i == len(phases) - 1:  # the run to resume: a copy (config.json names its directory)
+        if i == 1:  # the run to resume: a copy (config.json names its directory)
             shutil.copytree(dirs[PPO], base / "cut")
             write_config(base / "cut", read_config(dirs[PPO]).with_run(run_dir=str(base / "cut")))
         procs = {k: start(*cmd) for k, cmd in phase.items()}
@@ -119,7 +119,9 @@ def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
 
 @pytest.mark.parametrize("method", [PPO, TD3])
 def test_train_and_eval_on_the_feeding_env(runs, method):
-    _, dirs, outputs = runs
+    """Each run's files; eval.py's summary of the PPO run's own pairing and of the TD3 caregiver with the PPO
+    receiver (eval.py's code is the same for an own pairing and a cross-play one)."""
+    base, dirs, outputs = runs
     d = dirs[method]
     assert sorted(os.listdir(d / "checkpoints")) == ["2"]
     config = json.loads((d / "config.json").read_text())
@@ -129,8 +131,8 @@ def test_train_and_eval_on_the_feeding_env(runs, method):
     assert (d / "learning_curve.png").stat().st_size > 1000
     rows = (d / "metrics.csv").read_text().splitlines()
     assert rows[0].startswith("epoch,env_steps,seed") and [r.split(",")[:2] for r in rows[1:]] == [["1", "20"], ["2", "40"]]
-    summary = json.loads((d / "eval.json").read_text())
-    assert (summary["method"], summary["receiver_method"]) == (method, method)
+    summary = json.loads((d / "eval.json" if method == PPO else base / "td3+ppo.json").read_text())
+    assert (summary["method"], summary["receiver_method"]) == (method, PPO)
     assert summary["env_steps"] == 40 and summary["episodes_per_seed"] == 2 and len(summary["seed_means"]) == 1
     mean = summary["mean"]
     # the episode sums add up to the return, as the env's metrics do per step
@@ -142,7 +144,7 @@ def test_eval_returns_match_an_own_rollout_of_the_checkpoints(runs):
     """eval.py's returns, own pairings and cross-play (with a fixed and with drawn latents), are those of the
     checkpoints' policies rolled out here: it evaluates the networks it was pointed at."""
     base, dirs, _ = runs
-    cases = [(dirs[TD3] / "eval.json", dirs[TD3], dirs[TD3], None),
+    cases = [(dirs[PPO] / "eval.json", dirs[PPO], dirs[PPO], None),
              (base / "ppo+td3.json", dirs[PPO], dirs[TD3], (0.9, -0.9)),
              (base / "td3+ppo.json", dirs[TD3], dirs[PPO], None)]
     returns = []

@@ -105,6 +105,28 @@ def test_resume_gives_the_same_result_as_an_uninterrupted_run(tmp_path):
     assert strip(tmp_path / "full" / "metrics.csv") == strip(tmp_path / "cut" / "metrics.csv")
 
 
+def test_runs_of_one_program_share_a_trainer_and_match_a_fresh_one(tmp_path):
+    """A run that differs from the one before only in base seed, budget and directory (the protocol's partners
+    after its caregivers, a sweep over seeds) reuses that run's compiled trainer and gives what a fresh
+    trainer gives; another env object or another program gets a trainer of its own."""
+    from mjx_assist.training import driver
+
+    env = ProbeEnv()
+    train(probe_cfg(tmp_path, "a", method="ppo-lppo-adv"), env=env)
+    trainer = driver._last_trainer[1]
+    compiled = trainer.compiled_run(None)  # already compiled: the carry is not looked at
+    b = probe_cfg(tmp_path, "b", method="ppo-lppo-adv", seed=7, total_steps=8 * 10 * 2)
+    train(b, env=env)
+    assert driver._last_trainer[1] is trainer and trainer.compiled_run(None) is compiled
+    train(b.with_run(run_dir=str(tmp_path / "fresh")), env=ProbeEnv())
+    assert driver._last_trainer[1] is not trainer
+    strip = lambda p: [r[:3] + r[4:] for r in csv.reader(p.read_text().splitlines())]  # steps/s aside
+    assert strip(tmp_path / "b" / "metrics.csv") == strip(tmp_path / "fresh" / "metrics.csv")
+    assert strip(tmp_path / "b" / "metrics.csv")[1:] != strip(tmp_path / "a" / "metrics.csv")[1:3]  # seed 7's own
+    train(probe_cfg(tmp_path, "c", method="ppo-lppo-adv", num_envs=4), env=env)
+    assert driver._last_trainer[1] is not trainer and driver._last_trainer[1].num_envs == 4
+
+
 def test_resume_refuses_missing_corrupt_or_different(tmp_path):
     cfg = probe_cfg(tmp_path, method="ppo-ppo")
     with pytest.raises(CheckpointError, match="is not a run directory"):

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 
 
@@ -90,6 +91,7 @@ def main(argv=None):
             return
         env_cfg = base(spec.methods[0]).env  # human mode and angle form: the preset's, shared by every method
 
+        @functools.cache  # one env per robot: its runs share it, and runs of one program share the trainer
         def env_factory(robot):
             return make_env(robot, human=env_cfg.human, robot_angles=env_cfg.robot_angles)
 

@@ -46,12 +46,17 @@ def scripted_policy(name: str, env=None, noise: float = 0.0):
 
 
 def make_episodes(env, num_envs: int, policy):
-    """A jitted function key -> per-env episode sums: return, each term, counts, task success."""
+    """A function key -> per-env episode sums: return, each term, counts, task success. The start states come
+    from their own jitted reset (the program training and the tests compile too, so the compilation cache
+    serves it), the episodes from one jitted scan."""
+    reset = jax.jit(jax.vmap(env.reset))
 
-    def run(key):
+    def episodes(key):
         key_reset, key_act = jax.random.split(key)
-        state = jax.vmap(env.reset)(jax.random.split(key_reset, num_envs))
+        return scan(reset(jax.random.split(key_reset, num_envs)), key_act)
 
+    @jax.jit
+    def scan(state, key_act):
         def body(state, key):
             state = jax.vmap(env.step)(state, policy(state.obs, key))
             return state, (state.reward, state.metrics)
@@ -61,7 +66,7 @@ def make_episodes(env, num_envs: int, policy):
         out["task_success"] = state.info["task_success"]
         return out
 
-    return jax.jit(run)
+    return episodes
 
 
 def summarise(sums: dict) -> dict:

@@ -12,6 +12,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from flax import struct
 
 from mjx_assist.agents.methods import METHODS, make_learners
@@ -56,12 +57,18 @@ class TrainerBase:
         ends_per_step = -(-self.num_envs // length) if cfg.run.stagger_starts else None
         self.wrapped = BatchedAutoReset(self.env, None if ends_per_step is None else ends_per_step * self.num_seeds)
         self.learners = make_learners(cfg, self.env.obs_size, self.env.action_size)
-        self.terms = tuple(k for k in EPISODE_TERMS if k in self._metric_keys())
+        keys = self._metric_keys()  # an abstract env reset: a few seconds to trace, so once
+        self.terms = tuple(k for k in EPISODE_TERMS if k in keys)
         self.sample_latents = make_latent_sampler(self.learners["human"], cfg.latent, self.method.adversarial)
         self.rollout = make_rollout(self.wrapped, self._actors(), self.sample_latents, self.num_seeds,
                                     cfg.run.steps_per_env, self.terms, ends_per_step)
         self.mesh = sharding.make_mesh(cfg.run.devices)
         self._reset = jax.jit(jax.vmap(self.env.reset))
+        self._env_keys_jit = jax.jit(self._env_keys)
+        # one epoch as its own jitted function: `_run` reads its metrics' shapes and then loops over it, and
+        # jit's trace cache serves the second use (two traces of the env's step cost 10-20 s on a CPU)
+        self._epoch_jit = jax.jit(self._epoch)
+        self._compiled = None
         if self.mesh is None:
             self.shardings = None
             self._init_jit = jax.jit(self._init)
@@ -90,13 +97,19 @@ class TrainerBase:
         state = jax.eval_shape(self.env.reset, jax.random.PRNGKey(0))
         return set(state.metrics)
 
+    def compiled_run(self, carry: TrainCarry):
+        """`run` compiled for carries like this one, once per trainer (the epoch count is an argument)."""
+        if self._compiled is None:
+            self._compiled = self.run.lower(carry, np.int32(1)).compile()
+        return self._compiled
+
     # ------------------------------------------------------------------------------------------------ init
     def init(self, seed) -> TrainCarry:
         if self.mesh is not None:  # one sharded program: its inputs are the same on every host
             return self._init_jit(seed)
         # The env reset is its own jitted program, the one the tests and benchmarks compile too, so that
         # the persistent compilation cache can serve it; the rest of the carry is built around it.
-        env = self._reset(jax.jit(self._env_keys)(seed))
+        env = self._reset(self._env_keys_jit(seed))
         return self._init_jit(seed, env)
 
     def _keys(self, seed):
@@ -163,12 +176,12 @@ class TrainerBase:
         return metrics
 
     def _run(self, carry: TrainCarry, n):
-        shapes = jax.eval_shape(self._epoch, carry)[1]
+        shapes = jax.eval_shape(self._epoch_jit, carry)[1]
         buffer = jax.tree.map(lambda s: jnp.full((self.cfg.run.log_every,) + s.shape, jnp.nan, s.dtype), shapes)
 
         def body(i, state):
             carry, buffer = state
-            carry, metrics = self._epoch(carry)
+            carry, metrics = self._epoch_jit(carry)
             buffer = jax.tree.map(lambda b, m: b.at[i].set(m), buffer, metrics)
             return carry, buffer
 

@@ -33,6 +33,26 @@ def make_trainer(cfg: TrainConfig, env=None):
     return Trainer(cfg, env)
 
 
+# The last trainer `train` built, for a next run of the same program: runs that differ only in their base
+# seed, budget or directory (the protocol's seeds and partners, a sweep over seeds) compile once. A fresh
+# trainer would trace the same program anew, and a second trace in one process need not give the module
+# the compilation cache holds (its private function names depend on what was traced before).
+_last_trainer: tuple = (None, None)
+
+
+def _program_key(cfg: TrainConfig, env) -> tuple:
+    return cfg.with_run(seed=0, total_steps=1, run_dir="", keep_checkpoints=1), id(env)
+
+
+def _trainer_for(cfg: TrainConfig, env):
+    global _last_trainer
+    key, trainer = _last_trainer
+    if key != _program_key(cfg, env):
+        trainer = make_trainer(cfg, env)
+        _last_trainer = (_program_key(cfg, env), trainer)  # the trainer holds env: its id stays its own
+    return trainer
+
+
 def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resume: bool = False) -> dict:
     """Run a whole training run; return {"metrics": final epoch's metrics (mean over seeds), "checkpoint":
     path of the last checkpoint, "run_dir": ..., "epochs": ...}.
@@ -66,7 +86,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
         sharding.barrier("run dir checked")  # every host has looked before process 0 writes
         primary = sharding.is_primary()
 
-        trainer = make_trainer(cfg, env)
+        trainer = _trainer_for(cfg, env)
         carry = trainer.init(cfg.run.seed)
         if resume:  # from the newest checkpoint that reads; newer, unreadable ones are set aside and named
             carry = store.restore_readable(carry, log=run_log.note if primary else None)[0]
@@ -84,7 +104,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             n = min(cfg.run.log_every, cfg.num_epochs - epoch)
             t0 = time.perf_counter()
             if compile_s is None:
-                compiled = trainer.run.lower(carry, np.int32(n)).compile()
+                compiled = trainer.compiled_run(carry)
                 compile_s = time.perf_counter() - t0
                 t0 = time.perf_counter()
             carry, metrics = compiled(carry, np.int32(n))  # a host value: the same on every host
