@@ -64,8 +64,8 @@ def runs(tmp_path_factory):
     """A PPO and a TD3 run (2 epochs of 20 steps); then, side by side, eval.py on the PPO run's own pairing and
     on the two cross-play pairings, and a copy of the PPO run resumed to 4 epochs beside an uninterrupted
     4-epoch run. No process reads a run directory another writes (the copy is taken before the evaluations
-    write eval.json), and every program compiles once: the second phase finds the env reset and the PPO
-    training program in the compilation cache; each evaluation's network pair is its own program."""
+    write eval.json), and every program compiles once: the second phase finds the PPO training program and
+    the env reset of the first in the compilation cache; each evaluation's network pair is its own program."""
     from mjx_assist.training.checkpoint import read_config, write_config
 
     base = tmp_path_factory.mktemp("cli")

@@ -7,8 +7,7 @@ A pairing is (caregiver run, seed i, receiver run, seed j, key, styles). Its epi
 the protocol keys every pairing of caregiver seed i by `episode_key(eval_seed, i)`, which pairs its training
 and test columns and every z of its audit grid on the same start states.
 
-The program: the batch's start states (`vmap(env.reset)`, its own jitted program: the one training and the
-tests compile too, so the compilation cache serves it), one `lax.scan` over the env's episode steps, each agent's
+The program: one `vmap(env.reset)` over the batch, one `lax.scan` over the env's episode steps, each agent's
 networks applied to the pairings that use them (the parameters of every seed of every run with the same
 networks stacked into one group and gathered per pairing), one `vmap(env.step)` over the whole batch, and
 the return, each reward term, the behaviour vector and (at the end) task success accumulated in the scan's
@@ -106,7 +105,6 @@ class Engine:
         self.behaviour, self.chunk_envs = behaviour, chunk_envs
         self.steps = getattr(env, "episode_steps", EPISODE_STEPS)
         self._programs = {}
-        self._reset = jax.jit(jax.vmap(env.reset))
         self.compiles = 0  # programs built (the tests count them)
 
     # ---------------------------------------------------------------------------------------------- host side
@@ -143,9 +141,7 @@ class Engine:
         outs = []
         for c in range(chunks):
             idx = pad[c * per_chunk:(c + 1) * per_chunk]
-            chunk = {k: jnp.asarray(v[idx]) for k, v in arrays.items()}
-            start = self._reset(chunk["resets"].reshape(-1, *chunk["resets"].shape[2:]))
-            out = program(params["robot"], params["human"], chunk, start)
+            out = program(params["robot"], params["human"], {k: jnp.asarray(v[idx]) for k, v in arrays.items()})
             outs.append(jax.device_get(out))
             if progress is not None:
                 progress(min((c + 1) * per_chunk, total) * self.episodes, total * self.episodes)
@@ -183,7 +179,7 @@ class Engine:
 
     def _make_program(self, robot_learners, human_learners, record: bool):
         env, steps, deterministic, behaviour = self.env, self.steps, self.deterministic, self.behaviour
-        step = jax.vmap(env.step)
+        reset, step = jax.vmap(env.reset), jax.vmap(env.step)
 
         def gather(group_params, member):
             # each pairing's own seed of every group (indices of other groups are clipped, then masked away)
@@ -198,13 +194,13 @@ class Engine:
                 out = a if out is None else jnp.where((group == g)[:, None, None], a, out)
             return out
 
-        def program(params_r, params_h, x, state):
-            """state: the start states of the batch, pairing-major ([P·E] envs)."""
+        def program(params_r, params_h, x):
             pairs, episodes = x["resets"].shape[:2]
             flat = lambda v: v.reshape(pairs * episodes, *v.shape[2:])
             split = lambda v: v.reshape(pairs, episodes, *v.shape[1:])
             p_r, p_h = gather(params_r, x["robot_member"]), gather(params_h, x["human_member"])
             no_z = jnp.zeros((pairs, episodes, 0))
+            state = reset(flat(x["resets"]))
 
             def body(carry, t):
                 state, sums = carry

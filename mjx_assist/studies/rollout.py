@@ -46,17 +46,12 @@ def scripted_policy(name: str, env=None, noise: float = 0.0):
 
 
 def make_episodes(env, num_envs: int, policy):
-    """A function key -> per-env episode sums: return, each term, counts, task success. The start states come
-    from their own jitted reset (the program training and the tests compile too, so the compilation cache
-    serves it), the episodes from one jitted scan."""
-    reset = jax.jit(jax.vmap(env.reset))
+    """A jitted function key -> per-env episode sums: return, each term, counts, task success."""
 
-    def episodes(key):
+    def run(key):
         key_reset, key_act = jax.random.split(key)
-        return scan(reset(jax.random.split(key_reset, num_envs)), key_act)
+        state = jax.vmap(env.reset)(jax.random.split(key_reset, num_envs))
 
-    @jax.jit
-    def scan(state, key_act):
         def body(state, key):
             state = jax.vmap(env.step)(state, policy(state.obs, key))
             return state, (state.reward, state.metrics)
@@ -66,7 +61,7 @@ def make_episodes(env, num_envs: int, policy):
         out["task_success"] = state.info["task_success"]
         return out
 
-    return episodes
+    return jax.jit(run)
 
 
 def summarise(sums: dict) -> dict:
