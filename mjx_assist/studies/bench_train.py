@@ -42,7 +42,7 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     trainer = make_trainer(cfg)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
-    compiled = trainer.run.lower(carry, jnp.int32(epochs)).compile()
+    compiled = trainer.compiled_run(carry)
     return cfg, compiled, carry, time.perf_counter() - t0
 
 

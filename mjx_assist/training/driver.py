@@ -46,11 +46,10 @@ def _program_key(cfg: TrainConfig, env) -> tuple:
 
 def _trainer_for(cfg: TrainConfig, env):
     global _last_trainer
-    key, trainer = _last_trainer
-    if key != _program_key(cfg, env):
-        trainer = make_trainer(cfg, env)
-        _last_trainer = (_program_key(cfg, env), trainer)  # the trainer holds env: its id stays its own
-    return trainer
+    key = _program_key(cfg, env)
+    if _last_trainer[0] != key:
+        _last_trainer = (key, make_trainer(cfg, env))  # the trainer holds env: its id stays its own
+    return _last_trainer[1]
 
 
 def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resume: bool = False) -> dict:
