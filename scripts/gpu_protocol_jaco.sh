@@ -35,4 +35,4 @@ if [ -f "$LIVE/scripts/gpu_after.sh" ]; then
   rm -rf /tmp/code2 && mkdir -p /tmp/code2 && tar -C "$LIVE" --exclude=./.whl --exclude=./.git -cf - . | tar -C /tmp/code2 -xf -
   (cd /tmp/code2 && PYTHONPATH=/tmp/site:/tmp/code2 bash scripts/gpu_after.sh); log "after rc=$?"
 fi
-touch $R/DONE
+[ -n "${NO_DONE:-}" ] || touch $R/DONE  # a combined job (gpu_combo.sh) goes on

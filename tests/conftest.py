@@ -9,12 +9,15 @@ import os
 _CACHE_HOME = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
 os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.join(_CACHE_HOME, "mjx_assist", "jax"))
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "2")
-# The suite's time is XLA compiling MJX programs on one core per process. LLVM's level 1 instead of 3 compiles
-# them about 20 % faster at the same run time for the tests' tiny batches (Jaco's batch-2 step on 2 cores:
-# 42 s instead of 53 s, 50 steps in 0.64 s against 0.79 s); level 0 saves a little more but runs 3x slower.
-# Subprocesses (train.py, eval.py, the protocol) inherit it. XLA_FLAGS set by the caller win.
-if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
-    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + " --xla_backend_optimization_level=1").strip()
+# The suite's time is XLA compiling MJX programs on the CPU. Two settings make that cheaper at the same run time
+# for the tests' tiny batches (Jaco's batch-2 reset and step alone on 2 cores, 2026-12-17, two runs each):
+# LLVM's level 1 instead of 3 (step 42 s instead of 53 s; level 0 runs 3x slower), and XLA's older fusion
+# emitters instead of the MLIR ones (reset 35-42 s -> 23-25 s, step 61-64 s -> 31-41 s, 20 steps 0.6 s ->
+# 0.4-0.6 s). Subprocesses (train.py, eval.py, the protocol) inherit them; a flag the caller sets wins.
+_TEST_XLA_FLAGS = {"xla_backend_optimization_level": "1", "xla_cpu_use_fusion_emitters": "false"}
+for _name, _value in _TEST_XLA_FLAGS.items():
+    if _name not in os.environ.get("XLA_FLAGS", ""):
+        os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + f" --{_name}={_value}").strip()
 
 import jax
 import jax.numpy as jnp

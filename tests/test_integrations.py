@@ -3,10 +3,11 @@
 What compiles, to keep CPU time down: the single-env Gymnasium tests share one jitted reset/step per person
 mode (gym_env.jitted_env), on Jaco: FeedingJaco-v1 (robot only, still person) and FeedingJacoHuman-v1 (both
 agents) cover both code paths of the wrappers, and check_env runs on those two; the other robots differ only
-in their scene, which the resolve test builds for every id without compiling. The wrappers are compared with
-conftest's compiled Jaco envs (batch 2, the programs test_env compiles, so the compilation cache holds them),
-not with their own jitted functions. The IPPO learner runs on the adapter around the probe task, whose
-optimum is known."""
+in their scene, which the resolve test builds for every id without compiling. The two-agent wrappers are
+compared with conftest's batched Jaco env (batch 2, the program test_env compiles, so the compilation cache
+holds it), not with their own jitted functions; the robot-only wrapper, whose person's physics the static
+test checks on its own programs, with the static env's step on the actions it packs. The IPPO learner runs
+on the adapter around the probe task, whose optimum is known."""
 
 from __future__ import annotations
 
@@ -134,44 +135,48 @@ def test_check_env_passes(env_id):
 
 def test_static_human_ignores_human_action():
     """The person of the robot-only ids (human="static") holds the head where the episode started whatever
-    the human action; here, beside the gym tests of those ids, because they compile the same batched env."""
-    c = compiled("jaco", human="static")
-    state = c.start(seed=17)
-    a = {"robot": jnp.zeros((BATCH, 7)), "human": jnp.ones((BATCH, 4))}
-    h0 = np.asarray(state.data.qpos[:, c.env.h_qadr])
+    the human action. On the single-env programs FeedingJaco-v1 compiles (gym_env.jitted_env)."""
+    from mjx_assist.integrations.gym_env import jitted_env
+
+    fns = jitted_env("jaco", "static")
+    state = fns.reset(jax.random.PRNGKey(17))
+    h0 = np.asarray(state.data.qpos[fns.env.h_qadr])
+    robot = jnp.asarray(_actions(0, (7,), scale=0.3))
+    pushed, still = state, state
     for _ in range(3):
-        state = c.step(state, a)
-    np.testing.assert_allclose(np.asarray(state.data.qpos[:, c.env.h_qadr]), h0, atol=2e-3)
+        pushed = fns.step(pushed, {"robot": robot, "human": jnp.ones(4)})
+        still = fns.step(still, {"robot": robot, "human": jnp.zeros(4)})
+    np.testing.assert_allclose(np.asarray(pushed.data.qpos[fns.env.h_qadr]), h0, atol=2e-3)
+    assert not np.allclose(np.asarray(pushed.data.qpos[fns.env.r_qadr]), np.asarray(state.data.qpos[fns.env.r_qadr]))
+    _tree_close(pushed, still, rtol=0, atol=0)  # the human action changes nothing
     # the action penalty counts only the robot's action
-    np.testing.assert_allclose(np.asarray(state.metrics["action"]), 0.0)
+    assert float(pushed.metrics["action"]) == pytest.approx(-fns.env.weights.action * float(jnp.linalg.norm(robot)),
+                                                            rel=1e-5)
 
 
-@pytest.mark.parametrize("env_id", [ROBOT_ONLY, TWO_AGENTS])
-def test_gym_rollout_equals_native(env_id):
+def test_gym_rollout_equals_native():
     """reset(seed=s) is env.reset(PRNGKey(s)); each step is env.step on the same actions; later unseeded resets
     use fold_in(PRNGKey(s), n). The native side is conftest's batched program (another compilation than the
     wrapper's own single-env one), both envs of the batch given the wrapper's key."""
-    env = gym.make(f"mjx_assist/{env_id}")
-    robot, human = resolve_env(env_id)
-    native = compiled(robot, human)
-    agents = ["robot"] if human == "static" else ["robot", "human"]
+    env = gym.make(f"mjx_assist/{TWO_AGENTS}")
+    native = compiled("jaco")
+    agents = ["robot", "human"]
     both = lambda key: jnp.stack([key] * BATCH)
     tol = {"rel": 1e-4, "abs": 1e-4}  # single and batched programs round float32 differently
 
     def same_obs(obs, state):
-        got = {"robot": obs} if len(agents) == 1 else obs
-        assert set(got) == set(agents)
+        assert set(obs) == set(agents)
         for a in agents:
-            assert got[a].dtype == np.float32
+            assert obs[a].dtype == np.float32
             for b in range(BATCH):
-                np.testing.assert_allclose(got[a], np.asarray(state.obs[a][b]), rtol=tol["rel"], atol=tol["abs"])
+                np.testing.assert_allclose(obs[a], np.asarray(state.obs[a][b]), rtol=tol["rel"], atol=tol["abs"])
 
     obs, _ = env.reset(seed=7)
     state = native.reset(both(jax.random.PRNGKey(7)))
     same_obs(obs, state)
     for t in range(3):
-        action = _native_action(env_id, t)
-        obs, reward, terminated, truncated, info = env.step(_as_wrapper_action(env_id, action))
+        action = _native_action(TWO_AGENTS, t)
+        obs, reward, terminated, truncated, info = env.step(action)
         state = native.step(state, jax.tree.map(lambda x: np.stack([x] * BATCH), action))
         same_obs(obs, state)
         assert isinstance(reward, float) and reward == pytest.approx(float(state.reward[0]), **tol)
@@ -183,6 +188,30 @@ def test_gym_rollout_equals_native(env_id):
     for n in (1, 2):
         obs, _ = env.reset()
         same_obs(obs, native.reset(both(jax.random.fold_in(jax.random.PRNGKey(7), n))))
+
+
+def test_robot_only_wrapper_packs_the_robot_action_for_a_still_person():
+    """FeedingJaco-v1 takes the robot's array and steps the static env with zeros for the person: its
+    observations, rewards and infos are those of that env's step (the physics of the static person is
+    test_static_human_ignores_human_action's; the wrapper's against a separately compiled program is
+    test_gym_rollout_equals_native's). Its first observation is the two-agent env's robot observation."""
+    from mjx_assist.integrations.gym_env import jitted_env
+
+    env = gym.make(f"mjx_assist/{ROBOT_ONLY}")
+    fns = jitted_env("jaco", "static")
+    obs, _ = env.reset(seed=7)
+    assert obs.shape == (25,) and obs.dtype == np.float32
+    start = compiled("jaco").reset(jnp.stack([jax.random.PRNGKey(7)] * BATCH))
+    np.testing.assert_allclose(obs, np.asarray(start.obs["robot"][0]), rtol=1e-4, atol=1e-4)
+    state = fns.reset(jax.random.PRNGKey(7))
+    for t in range(3):
+        action = _actions(t, (7,))
+        obs, reward, terminated, truncated, info = env.step(action)
+        state = fns.step(state, {"robot": jnp.asarray(action), "human": jnp.zeros(4)})
+        np.testing.assert_array_equal(obs, np.asarray(state.obs["robot"]))
+        assert reward == float(state.reward) and (terminated, truncated) == (False, False)
+        assert {k: info[k] for k in state.metrics} == {k: float(v) for k, v in state.metrics.items()}
+    assert info["distance"] < -0.05 and info["action"] < 0.0
 
 
 def test_gym_episode_truncates_at_step_200_and_never_terminates():

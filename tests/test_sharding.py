@@ -54,8 +54,9 @@ def runs(tmp_path_factory):
 
 # The same computation up to the order of float sums (all-reduces over devices). Adam turns rounding noise
 # into parameter differences of up to about lr per step where a gradient is near zero, so the returns drift
-# apart slowly: 1e-3 of the return after 4 epochs; a mis-sharded batch would be off by O(1).
-RTOL = 1e-3
+# apart slowly: up to 1.5e-3 of the return after 4 epochs (measured with the tests' XLA flags, conftest.py;
+# how much depends on how XLA's code rounds); a mis-sharded batch would be off by O(1).
+RTOL = 4e-3
 
 
 def test_sharded_run_matches_single_device(runs):

@@ -61,11 +61,13 @@ def script(name):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """A PPO and a TD3 run (2 epochs of 20 steps); then, side by side, eval.py on the PPO run's own pairing and
-    on the two cross-play pairings, and a copy of the PPO run resumed to 4 epochs beside an uninterrupted
-    4-epoch run. No process reads a run directory another writes (the copy is taken before the evaluations
-    write eval.json), and every program compiles once: the second phase finds the PPO training program and
-    the env reset of the first in the compilation cache; each evaluation's network pair is its own program."""
+    """A PPO and a TD3 run (2 epochs of 20 steps); then, side by side, eval.py on the two cross-play pairings
+    (PPO caregiver with the TD3 receiver and the reverse), and a copy of the PPO run resumed to 4 epochs beside
+    an uninterrupted 4-epoch run. No process reads a run directory another writes (the evaluations write
+    their summaries outside the runs), and every program compiles once: the second phase finds the PPO
+    training program and the env reset of the first in the compilation cache; each evaluation's network pair
+    is its own program, so an own pairing (the same eval.py code with the receiver taken from the run
+    itself) runs on the probe task only (test_other_methods_through_main_on_the_probe)."""
     from mjx_assist.training.checkpoint import read_config, write_config
 
     base = tmp_path_factory.mktemp("cli")
@@ -73,8 +75,7 @@ def runs(tmp_path_factory):
     outputs = {}
     phases = [
         {m: ("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()},
-        {PPO: ("eval.py", "--checkpoint", str(dirs[PPO]), "--episodes", "2"),
-         "ppo+td3": ("eval.py", "--checkpoint", str(dirs[PPO]), "--receiver", str(dirs[TD3]), "--episodes", "2",
+        {"ppo+td3": ("eval.py", "--checkpoint", str(dirs[PPO]), "--receiver", str(dirs[TD3]), "--episodes", "2",
                      "--z", "0.9", "-0.9", "--json", str(base / "ppo+td3.json"), "--video", str(base / "cross.mp4")),
          TD3: ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
                "--json", str(base / "td3+ppo.json")),
@@ -119,8 +120,8 @@ def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
 
 @pytest.mark.parametrize("method", [PPO, TD3])
 def test_train_and_eval_on_the_feeding_env(runs, method):
-    """Each run's files; eval.py's summary of the PPO run's own pairing and of the TD3 caregiver with the PPO
-    receiver (eval.py's code is the same for an own pairing and a cross-play one)."""
+    """Each run's files, and eval.py's summary and printout of the run's caregiver with the other run's
+    receiver."""
     base, dirs, outputs = runs
     d = dirs[method]
     assert sorted(os.listdir(d / "checkpoints")) == ["2"]
@@ -131,32 +132,32 @@ def test_train_and_eval_on_the_feeding_env(runs, method):
     assert (d / "learning_curve.png").stat().st_size > 1000
     rows = (d / "metrics.csv").read_text().splitlines()
     assert rows[0].startswith("epoch,env_steps,seed") and [r.split(",")[:2] for r in rows[1:]] == [["1", "20"], ["2", "40"]]
-    summary = json.loads((d / "eval.json" if method == PPO else base / "td3+ppo.json").read_text())
-    assert (summary["method"], summary["receiver_method"]) == (method, PPO)
+    other = TD3 if method == PPO else PPO
+    summary = json.loads((base / ("ppo+td3.json" if method == PPO else "td3+ppo.json")).read_text())
+    assert (summary["method"], summary["receiver_method"]) == (method, other)
     assert summary["env_steps"] == 40 and summary["episodes_per_seed"] == 2 and len(summary["seed_means"]) == 1
     mean = summary["mean"]
     # the episode sums add up to the return, as the env's metrics do per step
     assert sum(mean[t] for t in TERMS) == pytest.approx(mean["return"], rel=1e-4)
-    assert f"{mean['return']:9.3f}" in outputs[method] and "±" in outputs[method]
+    printed = outputs["ppo+td3" if method == PPO else TD3]
+    assert f"{mean['return']:9.3f}" in printed and "±" in printed
 
 
 def test_eval_returns_match_an_own_rollout_of_the_checkpoints(runs):
-    """eval.py's returns, own pairings and cross-play (with a fixed and with drawn latents), are those of the
-    checkpoints' policies rolled out here: it evaluates the networks it was pointed at."""
+    """eval.py's returns in cross-play (with a fixed and with drawn latents) are those of the checkpoints'
+    policies rolled out here: it evaluates the networks it was pointed at. The own pairing of each run, rolled
+    out the same way, gives other returns: a receiver argument that was ignored would repeat it."""
     base, dirs, _ = runs
-    cases = [(dirs[PPO] / "eval.json", dirs[PPO], dirs[PPO], None),
-             (base / "ppo+td3.json", dirs[PPO], dirs[TD3], (0.9, -0.9)),
+    cases = [(base / "ppo+td3.json", dirs[PPO], dirs[TD3], (0.9, -0.9)),
              (base / "td3+ppo.json", dirs[TD3], dirs[PPO], None)]
-    returns = []
     for path, caregiver, receiver, z in cases:
         summary = json.loads(path.read_text())
         assert (summary["checkpoint"], summary["receiver"]) == (str(caregiver), str(receiver))
         assert summary["z"] == (None if z is None else list(z))
         # 200 steps of contact dynamics from policy means that two programs round differently: 1e-3
         assert summary["mean"]["return"] == pytest.approx(own_rollout_return(caregiver, receiver, z), rel=1e-3)
-        returns.append(summary["mean"]["return"])
-    # the pairings give other episodes (a receiver argument that was ignored would repeat the own pairing)
-    assert len(set(returns)) == 3, returns
+        own = own_rollout_return(caregiver, caregiver, z)
+        assert abs(own - summary["mean"]["return"]) > 1e-3 * abs(own), (own, summary["mean"]["return"])
     assert (base / "cross.mp4").stat().st_size > 10_000  # 200 rendered frames of the first episode
 
 
