@@ -24,12 +24,11 @@ from conftest import BATCH, compiled
 from probe_env import LENGTH, ProbeEnv
 
 from mjx_assist import ENV_IDS, make_env
-from mjx_assist.envs import resolve_env
 
 gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env
 
-from mjx_assist.integrations.gym_env import FeedingGymEnv
+from mjx_assist.integrations.gym_env import FeedingGymEnv, jitted_env
 from mjx_assist.integrations.jaxmarl_env import FeedingMARL
 
 ROBOT_ONLY, TWO_AGENTS = "FeedingJaco-v1", "FeedingJacoHuman-v1"
@@ -40,15 +39,9 @@ def _actions(t: int, shape, scale=0.6):
     return (scale * np.sin(np.arange(np.prod(shape)).reshape(shape) + 1.7 * t)).astype(np.float32)
 
 
-def _native_action(env_id, t, batch=()):
-    a = {"robot": _actions(t, batch + (7,)), "human": _actions(t + 5, batch + (4,))}
-    if resolve_env(env_id)[1] == "static":
-        a["human"] = np.zeros_like(a["human"])
-    return a
-
-
-def _as_wrapper_action(env_id, native):
-    return native["robot"] if resolve_env(env_id)[1] == "static" else native
+def _native_action(t, batch=()):
+    """The two agents' actions at step t (the same for the wrapper and the native env)."""
+    return {"robot": _actions(t, batch + (7,)), "human": _actions(t + 5, batch + (4,))}
 
 
 def _tree_close(a, b, **tol):
@@ -136,8 +129,6 @@ def test_check_env_passes(env_id):
 def test_static_human_ignores_human_action():
     """The person of the robot-only ids (human="static") holds the head where the episode started whatever
     the human action. On the single-env programs FeedingJaco-v1 compiles (gym_env.jitted_env)."""
-    from mjx_assist.integrations.gym_env import jitted_env
-
     fns = jitted_env("jaco", "static")
     state = fns.reset(jax.random.PRNGKey(17))
     h0 = np.asarray(state.data.qpos[fns.env.h_qadr])
@@ -175,7 +166,7 @@ def test_gym_rollout_equals_native():
     state = native.reset(both(jax.random.PRNGKey(7)))
     same_obs(obs, state)
     for t in range(3):
-        action = _native_action(TWO_AGENTS, t)
+        action = _native_action(t)
         obs, reward, terminated, truncated, info = env.step(action)
         state = native.step(state, jax.tree.map(lambda x: np.stack([x] * BATCH), action))
         same_obs(obs, state)
@@ -195,8 +186,6 @@ def test_robot_only_wrapper_packs_the_robot_action_for_a_still_person():
     observations, rewards and infos are those of that env's step (the physics of the static person is
     test_static_human_ignores_human_action's; the wrapper's against a separately compiled program is
     test_gym_rollout_equals_native's). Its first observation is the two-agent env's robot observation."""
-    from mjx_assist.integrations.gym_env import jitted_env
-
     env = gym.make(f"mjx_assist/{ROBOT_ONLY}")
     fns = jitted_env("jaco", "static")
     obs, _ = env.reset(seed=7)
@@ -240,7 +229,7 @@ def test_vector_env_matches_native_batch_and_restarts_on_the_next_step(jaco):
     _tree_close(obs, state.obs, rtol=1e-6, atol=1e-6)
     assert obs in envs.observation_space
     for t in range(2):
-        action = _native_action(TWO_AGENTS, t, (BATCH,))
+        action = _native_action(t, (BATCH,))
         obs, reward, terminated, truncated, info = envs.step(action)
         state = jaco.step(state, action)
         _tree_close((obs, reward, info["distance"]), (state.obs, state.reward, state.metrics["distance"]),
@@ -252,13 +241,13 @@ def test_vector_env_matches_native_batch_and_restarts_on_the_next_step(jaco):
     inner = envs.unwrapped
     inner._state = inner._state.replace(info={**inner._state.info, "step": steps})
     state = state.replace(info={**state.info, "step": steps})
-    action = _native_action(TWO_AGENTS, 2, (BATCH,))
+    action = _native_action(2, (BATCH,))
     obs, reward, terminated, truncated, _ = envs.step(action)
     state = jaco.step(state, action)
     assert list(truncated) == [True, False] and not terminated.any()
     _tree_close(obs, state.obs, rtol=1e-5, atol=1e-6)  # the last observation of env 0's episode
     # next step: env 0 restarts (its action ignored, reward 0) from a key drawn from its finished state
-    action = _native_action(TWO_AGENTS, 3, (BATCH,))
+    action = _native_action(3, (BATCH,))
     obs, reward, terminated, truncated, _ = envs.step(action)
     fresh = jaco.reset(jax.vmap(jax.random.fold_in)(state.info["key"], state.info["step"]))
     stepped = jaco.step(state, action)

@@ -77,8 +77,8 @@ def runs(tmp_path_factory):
         {m: ("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()},
         {"ppo+td3": ("eval.py", "--checkpoint", str(dirs[PPO]), "--receiver", str(dirs[TD3]), "--episodes", "2",
                      "--z", "0.9", "-0.9", "--json", str(base / "ppo+td3.json"), "--video", str(base / "cross.mp4")),
-         TD3: ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
-               "--json", str(base / "td3+ppo.json")),
+         "td3+ppo": ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
+                     "--json", str(base / "td3+ppo.json")),
          "resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80"),
          "full": ("train.py", *TINY, "--method", PPO, "--total-steps", "80", "--run-dir", str(base / "full"))},
     ]
@@ -133,14 +133,14 @@ def test_train_and_eval_on_the_feeding_env(runs, method):
     rows = (d / "metrics.csv").read_text().splitlines()
     assert rows[0].startswith("epoch,env_steps,seed") and [r.split(",")[:2] for r in rows[1:]] == [["1", "20"], ["2", "40"]]
     other = TD3 if method == PPO else PPO
-    summary = json.loads((base / ("ppo+td3.json" if method == PPO else "td3+ppo.json")).read_text())
+    pairing = "ppo+td3" if method == PPO else "td3+ppo"  # the phase's name and its summary's file
+    summary = json.loads((base / f"{pairing}.json").read_text())
     assert (summary["method"], summary["receiver_method"]) == (method, other)
     assert summary["env_steps"] == 40 and summary["episodes_per_seed"] == 2 and len(summary["seed_means"]) == 1
     mean = summary["mean"]
     # the episode sums add up to the return, as the env's metrics do per step
     assert sum(mean[t] for t in TERMS) == pytest.approx(mean["return"], rel=1e-4)
-    printed = outputs["ppo+td3" if method == PPO else TD3]
-    assert f"{mean['return']:9.3f}" in printed and "±" in printed
+    assert f"{mean['return']:9.3f}" in outputs[pairing] and "±" in outputs[pairing]
 
 
 def test_eval_returns_match_an_own_rollout_of_the_checkpoints(runs):
