@@ -1,10 +1,10 @@
 """train.py and eval.py with a tiny budget. On the feeding env, through the scripts: one PPO-family and one
-TD3-family method trained and evaluated, cross-play both ways, and a resumed run equal to an uninterrupted
-one. In this process, on the probe task (tests/probe_env.py): the other methods through the same main()
-functions, and the one-line errors for bad input (one of them through a process too).
+TD3-family method trained and evaluated, cross-play both ways (one eval.py matrix), and a resumed run equal
+to an uninterrupted one. In this process, on the probe task (tests/probe_env.py): the other methods through
+the same main() functions, and the one-line errors for bad input (one of them through a process too).
 
 The feeding-env runs start as parallel processes (the CPU path spends its time compiling) and share the
-tests' JAX compilation cache, so identical programs (the resumed run, the evaluations' env step) compile once.
+tests' JAX compilation cache, so identical programs (the resumed run's) compile once.
 """
 
 from __future__ import annotations
@@ -61,35 +61,38 @@ def script(name):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """A PPO and a TD3 run (2 epochs of 20 steps); then, side by side, eval.py on the two cross-play pairings
-    (PPO caregiver with the TD3 receiver and the reverse), and a copy of the PPO run resumed to 4 epochs beside
-    an uninterrupted 4-epoch run. No process reads a run directory another writes (the evaluations write
-    their summaries outside the runs), and every program compiles once: the second phase finds the PPO
-    training program and the env reset of the first in the compilation cache; each evaluation's network pair
-    is its own program, so an own pairing (the same eval.py code with the receiver taken from the run
-    itself) runs on the probe task only (test_other_methods_through_main_on_the_probe)."""
+    """A PPO run of 4 epochs (checkpoints at 2 and 4) and a TD3 run of 2 epochs of 20 steps; then, side by
+    side, one eval.py process on the matrix of both caregivers with both receivers (one evaluation program),
+    and a copy of the PPO run cut back to what a kill while saving checkpoint 4 leaves (checkpoint 2, the
+    metrics of all 4 epochs) resumed to 4 epochs, to compare with the PPO run itself. No process reads a run
+    directory another writes (the evaluation writes its summary outside the runs); the resume finds the PPO
+    training program and the env reset in the compilation cache."""
     from mjx_assist.training.checkpoint import read_config, write_config
 
     base = tmp_path_factory.mktemp("cli")
     dirs = {m: base / m for m in (PPO, TD3)}
+    budget = {PPO: ("--total-steps", "80", "--checkpoint-every", "2"), TD3: ("--total-steps", "40")}
     outputs = {}
     phases = [
-        {m: ("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()},
-        {"ppo+td3": ("eval.py", "--checkpoint", str(dirs[PPO]), "--receiver", str(dirs[TD3]), "--episodes", "2",
-                     "--z", "0.9", "-0.9", "--json", str(base / "ppo+td3.json"), "--video", str(base / "cross.mp4")),
-         "td3+ppo": ("eval.py", "--checkpoint", str(dirs[TD3]), "--receiver", str(dirs[PPO]), "--episodes", "2",
-                     "--json", str(base / "td3+ppo.json")),
-         "resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80"),
-         "full": ("train.py", *TINY, "--method", PPO, "--total-steps", "80", "--run-dir", str(base / "full"))},
+        {m: ("train.py", *tiny(m), "--method", m, *budget[m], "--run-dir", str(d)) for m, d in dirs.items()},
+        {"matrix": ("eval.py", "--checkpoint", str(dirs[PPO]), str(dirs[TD3]), "--receiver", str(dirs[TD3]),
+                    str(dirs[PPO]), "--episodes", "2", "--z", "0.9", "-0.9", "--json", str(base / "matrix.json"),
+                    "--video", str(base / "cross.mp4")),
+         "resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80")},
     ]
     for i, phase in enumerate(phases):
-        if i == 1:  # the run to resume: a copy (config.json names its directory)
+        if i == 1:  # the run to resume: a copy (config.json names its directory) without checkpoint 4
             shutil.copytree(dirs[PPO], base / "cut")
+            shutil.rmtree(base / "cut" / "checkpoints" / "4")
             write_config(base / "cut", read_config(dirs[PPO]).with_run(run_dir=str(base / "cut")))
         procs = {k: start(*cmd) for k, cmd in phase.items()}
         for k, p in procs.items():
             outputs[k] = finish(p)[0]
     return base, dirs, outputs
+
+
+# the matrix's pairings, caregiver-major: (caregiver, receiver)
+MATRIX = [(PPO, TD3), (PPO, PPO), (TD3, TD3), (TD3, PPO)]
 
 
 def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
@@ -120,55 +123,55 @@ def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
 
 @pytest.mark.parametrize("method", [PPO, TD3])
 def test_train_and_eval_on_the_feeding_env(runs, method):
-    """Each run's files, and eval.py's summary and printout of the run's caregiver with the other run's
-    receiver."""
+    """Each run's files, and eval.py's summaries and printout of the run's caregiver with both receivers."""
     base, dirs, outputs = runs
     d = dirs[method]
-    assert sorted(os.listdir(d / "checkpoints")) == ["2"]
+    epochs = 4 if method == PPO else 2
+    assert sorted(os.listdir(d / "checkpoints")) == (["2", "4"] if method == PPO else ["2"])
     config = json.loads((d / "config.json").read_text())
     assert config["method"] == method and config["env"]["robot"] == "jaco" and config["run"]["num_envs"] == 2
     if METHODS[method].off_policy:
         assert config["td3"]["batch_size"] == 8 and config["td3"]["replay_size"] == 100
     assert (d / "learning_curve.png").stat().st_size > 1000
     rows = (d / "metrics.csv").read_text().splitlines()
-    assert rows[0].startswith("epoch,env_steps,seed") and [r.split(",")[:2] for r in rows[1:]] == [["1", "20"], ["2", "40"]]
-    other = TD3 if method == PPO else PPO
-    pairing = "ppo+td3" if method == PPO else "td3+ppo"  # the phase's name and its summary's file
-    summary = json.loads((base / f"{pairing}.json").read_text())
-    assert (summary["method"], summary["receiver_method"]) == (method, other)
-    assert summary["env_steps"] == 40 and summary["episodes_per_seed"] == 2 and len(summary["seed_means"]) == 1
-    mean = summary["mean"]
-    # the episode sums add up to the return, as the env's metrics do per step
-    assert sum(mean[t] for t in TERMS) == pytest.approx(mean["return"], rel=1e-4)
-    assert f"{mean['return']:9.3f}" in outputs[pairing] and "±" in outputs[pairing]
+    assert rows[0].startswith("epoch,env_steps,seed")
+    assert [r.split(",")[:2] for r in rows[1:]] == [[str(e), str(20 * e)] for e in range(1, epochs + 1)]
+    pairings = json.loads((base / "matrix.json").read_text())["pairings"]
+    assert [(p["method"], p["receiver_method"]) for p in pairings] == MATRIX
+    assert [(p["checkpoint"], p["receiver"]) for p in pairings] == [(str(dirs[c]), str(dirs[r])) for c, r in MATRIX]
+    for summary in (p for p in pairings if p["method"] == method):
+        assert summary["env_steps"] == 20 * epochs and summary["episodes_per_seed"] == 2
+        assert len(summary["seed_means"]) == 1 and summary["z"] == [0.9, -0.9]
+        mean = summary["mean"]
+        # the episode sums add up to the return, as the env's metrics do per step
+        assert sum(mean[t] for t in TERMS) == pytest.approx(mean["return"], rel=1e-4)
+        assert f"{mean['return']:9.3f}" in outputs["matrix"] and "±" in outputs["matrix"]
 
 
 def test_eval_returns_match_an_own_rollout_of_the_checkpoints(runs):
-    """eval.py's returns in cross-play (with a fixed and with drawn latents) are those of the checkpoints'
-    policies rolled out here: it evaluates the networks it was pointed at. The own pairing of each run, rolled
-    out the same way, gives other returns: a receiver argument that was ignored would repeat it."""
+    """eval.py's returns for each pairing of the matrix are those of the checkpoints' policies rolled out
+    here: one program evaluates each pairing with the networks it names. A caregiver's returns with the two
+    receivers differ: a receiver argument that was ignored would repeat them."""
     base, dirs, _ = runs
-    cases = [(base / "ppo+td3.json", dirs[PPO], dirs[TD3], (0.9, -0.9)),
-             (base / "td3+ppo.json", dirs[TD3], dirs[PPO], None)]
-    for path, caregiver, receiver, z in cases:
-        summary = json.loads(path.read_text())
-        assert (summary["checkpoint"], summary["receiver"]) == (str(caregiver), str(receiver))
-        assert summary["z"] == (None if z is None else list(z))
+    pairings = json.loads((base / "matrix.json").read_text())["pairings"]
+    for (caregiver, receiver), summary in zip(MATRIX, pairings, strict=True):
         # 200 steps of contact dynamics from policy means that two programs round differently: 1e-3
-        assert summary["mean"]["return"] == pytest.approx(own_rollout_return(caregiver, receiver, z), rel=1e-3)
-        own = own_rollout_return(caregiver, caregiver, z)
-        assert abs(own - summary["mean"]["return"]) > 1e-3 * abs(own), (own, summary["mean"]["return"])
+        own = own_rollout_return(dirs[caregiver], dirs[receiver], (0.9, -0.9))
+        assert summary["mean"]["return"] == pytest.approx(own, rel=1e-3), (caregiver, receiver)
+    for i in (0, 2):  # each caregiver's cross and own pairings
+        a, b = pairings[i]["mean"]["return"], pairings[i + 1]["mean"]["return"]
+        assert abs(a - b) > 1e-3 * abs(b), (pairings[i]["method"], a, b)
+    assert pairings[0]["video"] == str(base / "cross.mp4")
     assert (base / "cross.mp4").stat().st_size > 10_000  # 200 rendered frames of the first episode
 
 
-def test_resume_matches_uninterrupted(runs):
+def test_resume_matches_uninterrupted(runs, tmp_path):
     base, dirs, _ = runs
-    cut, full = base / "cut", base / "full"
+    cut, full = base / "cut", dirs[PPO]
     assert sorted(os.listdir(cut / "checkpoints")) == ["2", "4"]
     strip = lambda p: [r.split(",")[:3] + r.split(",")[4:] for r in p.read_text().splitlines()]
     a, b = strip(cut / "metrics.csv"), strip(full / "metrics.csv")
     assert len(a) == 5 and a == b  # every metric of all 4 epochs, bit for bit (steps/s aside)
-    assert strip(dirs[PPO] / "metrics.csv") == a[:3]  # the original was left alone
 
     from mjx_assist.evaluation import LoadedRun
 
@@ -176,10 +179,13 @@ def test_resume_matches_uninterrupted(runs):
     assert run_a.meta["epoch"] == run_b.meta["epoch"] == 4
     for x, y in zip(jax.tree.leaves(run_a.params), jax.tree.leaves(run_b.params), strict=True):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
-    # and it trained on: epoch 4's policies are not epoch 2's
-    before = LoadedRun(dirs[PPO]).params
+    # and it trained on: epoch 4's policies are not epoch 2's (the PPO run's checkpoint 2, read from a copy)
+    shutil.copytree(full, tmp_path / "at2")
+    shutil.rmtree(tmp_path / "at2" / "checkpoints" / "4")
+    before = LoadedRun(tmp_path / "at2")
+    assert before.meta["epoch"] == 2
     assert any(not np.array_equal(np.asarray(x), np.asarray(y))
-               for x, y in zip(jax.tree.leaves(before), jax.tree.leaves(run_a.params), strict=True))
+               for x, y in zip(jax.tree.leaves(before.params), jax.tree.leaves(run_a.params), strict=True))
 
 
 # ------------------------------------------------------------------------------- in this process, probe task
@@ -233,6 +239,8 @@ BAD_INPUT = [
     ("train", ("--resume", "/nonexistent/run"), "/nonexistent/run is not a run directory (no config.json)"),
     ("eval", ("--checkpoint", "/nonexistent/run"), "no run directory /nonexistent/run"),
     ("eval", ("--checkpoint", "/nonexistent/run", "--episodes", "0"), "--episodes must be at least 1"),
+    ("eval", ("--checkpoint", "/nonexistent/a", "--receiver", "/nonexistent/b", "/nonexistent/c"),
+     "--json is needed with several checkpoints or receivers (no run directory owns the matrix)"),
     ("train", ("--coordinator", "localhost:1"), "--coordinator needs --num-processes and --process-id"),
     ("train", ("--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"),
      "--process-id must be in [0, 2)"),

@@ -2,7 +2,11 @@
 reloads the policies of a run's latest checkpoint (the caregiver from RUN_DIR, the care-receiver from
 RUN_DIR2 if given: the paper's cross-play; one that cannot be read is a one-line error naming it), plays the
 episodes of every seed in one evaluation program with the policies' mean actions, prints mean ± std of the
-return, task success and each reward term's episode sum, and writes them as JSON."""
+return, task success and each reward term's episode sum, and writes them as JSON.
+
+Several caregivers and receivers (`--checkpoint A B --receiver C D`) give every caregiver with every receiver,
+a cross-play matrix, still in one program: the JSON is then {"pairings": [one summary per pairing]}, in the
+order A+C, A+D, B+C, B+D."""
 
 from __future__ import annotations
 
@@ -22,29 +26,60 @@ def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=No
              video=None) -> dict:
     """Evaluate every caregiver seed i of run_dir with receiver seed i (modulo its seeds) of receiver_dir,
     or of the run itself; returns a JSON-able summary. Seed i plays the episodes of episode_key(seed, i)."""
-    caregiver = LoadedRun(run_dir)
-    receiver = LoadedRun(receiver_dir, env=caregiver.env) if receiver_dir else caregiver
-    human = receiver.learners["human"]
-    if z is not None and len(z) != human.latent_dim:
-        raise ValueError(f"--z needs {human.latent_dim} values for this receiver, got {len(z)}")
-    pairings = [Pairing(caregiver, s, receiver, s % receiver.num_seeds, episode_key(seed, s),
-                        None if z is None else np.asarray(z, np.float32)) for s in range(caregiver.num_seeds)]
-    results = Engine(caregiver.env, episodes, deterministic).run(pairings, record=bool(video))
-    merged = {k: np.concatenate([r[k] for r in results]) for k in results[0] if k != "states"}
-    summary = {
-        "checkpoint": str(run_dir), "receiver": str(receiver_dir or run_dir),
-        "env_steps": caregiver.meta["env_steps"], "method": caregiver.cfg.method,
-        "receiver_method": receiver.cfg.method, "robot": caregiver.cfg.env.robot,
-        "episodes_per_seed": episodes, "z": None if z is None else list(map(float, z)),
-        "deterministic": deterministic,
-        "mean": {k: float(np.mean(v)) for k, v in merged.items()},
-        "std": {k: float(np.std(v)) for k, v in merged.items()},
-        "seed_means": [{k: float(np.mean(v)) for k, v in r.items() if k != "states"} for r in results],
-    }
+    return evaluate_matrix([run_dir], [receiver_dir] if receiver_dir else None, episodes, seed, z,
+                           deterministic, video)[0]
+
+
+def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
+                    video=None) -> list[dict]:
+    """evaluate() for every caregiver of run_dirs with every receiver of receiver_dirs (None: each caregiver
+    with its own receiver), all pairings in one evaluation program; one summary per pairing, caregiver-major.
+    The video shows episode 0 of seed 0 of the first pairing."""
+    loaded = {}
+
+    def load(d, env=None):
+        if str(d) not in loaded:
+            loaded[str(d)] = LoadedRun(d, env=env)
+        return loaded[str(d)]
+
+    env = load(run_dirs[0]).env
+    caregivers = [load(d, env) for d in run_dirs]
+    for c in caregivers:  # one program steps one env
+        if c.env is not env:
+            raise ValueError(f"caregiver run {c.dir} was trained on another env ({c.cfg.env.robot}, "
+                             f"{c.cfg.env.robot_angles}, {c.cfg.env.impl}) than {caregivers[0].dir}")
+    pairs = [(c, d, load(rd, env) if rd else c, rd) for c, d in zip(caregivers, run_dirs)
+             for rd in (receiver_dirs or [None])]
+    for _, _, receiver, rd in pairs:
+        human = receiver.learners["human"]
+        if z is not None and len(z) != human.latent_dim:
+            raise ValueError(f"--z needs {human.latent_dim} values for the receiver {rd or receiver.dir}, got {len(z)}")
+    fixed = None if z is None else np.asarray(z, np.float32)
+    pairings, spans = [], []
+    for caregiver, _, receiver, _ in pairs:
+        start = len(pairings)
+        pairings += [Pairing(caregiver, s, receiver, s % receiver.num_seeds, episode_key(seed, s), fixed)
+                     for s in range(caregiver.num_seeds)]
+        spans.append((start, len(pairings)))
+    results = Engine(env, episodes, deterministic).run(pairings, record=bool(video))
+    summaries = []
+    for (caregiver, run_dir, receiver, receiver_dir), (a, b) in zip(pairs, spans):
+        own = results[a:b]
+        merged = {k: np.concatenate([r[k] for r in own]) for k in own[0] if k != "states"}
+        summaries.append({
+            "checkpoint": str(run_dir), "receiver": str(receiver_dir or run_dir),
+            "env_steps": caregiver.meta["env_steps"], "method": caregiver.cfg.method,
+            "receiver_method": receiver.cfg.method, "robot": caregiver.cfg.env.robot,
+            "episodes_per_seed": episodes, "z": None if z is None else list(map(float, z)),
+            "deterministic": deterministic,
+            "mean": {k: float(np.mean(v)) for k, v in merged.items()},
+            "std": {k: float(np.std(v)) for k, v in merged.items()},
+            "seed_means": [{k: float(np.mean(v)) for k, v in r.items() if k != "states"} for r in own],
+        })
     if video:
-        _write_video(caregiver.env, results[0]["states"], video)
-        summary["video"] = str(video)
-    return summary
+        _write_video(env, results[0]["states"], video)
+        summaries[0]["video"] = str(video)
+    return summaries
 
 
 def _write_video(env, states, path):
@@ -57,29 +92,36 @@ def _write_video(env, states, path):
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="eval.py", description="Evaluate a trained run: whole episodes of every seed, "
-                                "mean actions, optionally with another run's care-receiver")
-    p.add_argument("--checkpoint", required=True, metavar="RUN_DIR", help="run directory of the caregiver")
-    p.add_argument("--receiver", metavar="RUN_DIR2", help="pair with this run's care-receiver (cross-play)")
+                                "mean actions, optionally with other runs' care-receivers")
+    p.add_argument("--checkpoint", required=True, nargs="+", metavar="RUN_DIR",
+                   help="run directory of the caregiver (several: each with every --receiver, in one program)")
+    p.add_argument("--receiver", nargs="+", metavar="RUN_DIR2",
+                   help="pair with this run's care-receiver (cross-play); several give a cross-play matrix")
     p.add_argument("--episodes", type=int, default=10, help="episodes per seed (one batch)")
     p.add_argument("--z", type=float, nargs="+", help="fix the receiver's latent style, e.g. --z 0.9 -0.9")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--stochastic", action="store_true",
                    help="sample actions (PPO: the Gaussian policy; TD3: the mean plus its action noise, clipped)")
-    p.add_argument("--video", help="write episode 0 of seed 0 as an MP4 here")
-    p.add_argument("--json", help="write the summary here (default RUN_DIR/eval.json)")
+    p.add_argument("--video", help="write episode 0 of seed 0 (of the first pairing) as an MP4 here")
+    p.add_argument("--json", help="write the summary here (default RUN_DIR/eval.json; needed for several pairings)")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error("--episodes must be at least 1")
+    several = len(args.checkpoint) * len(args.receiver or [None]) > 1
+    if several and not args.json:
+        p.error("--json is needed with several checkpoints or receivers (no run directory owns the matrix)")
     try:
-        summary = evaluate(args.checkpoint, args.receiver, args.episodes, args.seed, args.z,
-                           not args.stochastic, args.video)
+        summaries = evaluate_matrix(args.checkpoint, args.receiver, args.episodes, args.seed, args.z,
+                                    not args.stochastic, args.video)
     except ValueError as e:
         p.error(str(e))
-    out = pathlib.Path(args.json or pathlib.Path(args.checkpoint) / "eval.json")
-    out.write_text(json.dumps(summary, indent=1))
-    mean, std = summary["mean"], summary["std"]
-    print(f"{summary['robot']} {summary['method']} caregiver, {summary['receiver_method']} receiver, "
-          f"{args.episodes} episodes x {len(summary['seed_means'])} seeds, {summary['env_steps']} env steps:")
-    for k in ("return", "task_success", *[k for k in EPISODE_TERMS if k in mean]):
-        print(f"  {k:14s} {mean[k]:9.3f} ± {std[k]:.3f}")
+    out = pathlib.Path(args.json or pathlib.Path(args.checkpoint[0]) / "eval.json")
+    out.write_text(json.dumps({"pairings": summaries} if several else summaries[0], indent=1))
+    for summary in summaries:
+        mean, std = summary["mean"], summary["std"]
+        print(f"{summary['robot']} {summary['method']} caregiver ({summary['checkpoint']}), "
+              f"{summary['receiver_method']} receiver ({summary['receiver']}), {args.episodes} episodes x "
+              f"{len(summary['seed_means'])} seeds, {summary['env_steps']} env steps:")
+        for k in ("return", "task_success", *[k for k in EPISODE_TERMS if k in mean]):
+            print(f"  {k:14s} {mean[k]:9.3f} ± {std[k]:.3f}")
     print(f"wrote {out}", file=sys.stderr)
