@@ -152,6 +152,11 @@ class FeedingEnv:
         self.robot_obs_slices = {name: slice(int(e - n), int(e)) for (name, n), e in zip(parts, ends)}
         self.obs_size = {"robot": int(ends[-1]), "human": 23}
         self.action_size = {"robot": 7, "human": 4}
+        # Jitted once per env: every program that resets or steps this env (a vmapped batch, a training loop,
+        # an evaluation, eval_shape) reuses one trace of MJX and its batched form, instead of tracing the
+        # physics again (several seconds each on a CPU). XLA inlines the call: the compiled program is the same.
+        self.reset = jax.jit(self.reset)
+        self.step = jax.jit(self.step)
 
     # ----------------------------------------------------------------------------------------------- model
     def model(self, info) -> mjx.Model:
