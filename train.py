@@ -52,8 +52,10 @@ def parse(argv=None):
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
     p.add_argument("--num-envs", type=int, help="parallel envs per seed; default from the preset")
     p.add_argument("--steps-per-env", type=int, help="steps per env per epoch; default from the preset")
+    p.add_argument("--log-every", type=int, help="epochs per jitted call, after which metrics.csv and the progress "
+                   "line are written; default from the preset")
     p.add_argument("--checkpoint-every", type=int, help="epochs between checkpoints of the policies (what eval.py "
-                   "reads); default from the preset")
+                   "reads), a multiple of --log-every; default from the preset")
     p.add_argument("--full-checkpoint-every", type=int,
                    help="epochs between full checkpoints (the whole training state, replay buffers included, what "
                    "--resume needs; the final one is always full), a multiple of --checkpoint-every (also with "
@@ -93,7 +95,7 @@ def parse(argv=None):
                 p.error(f"unknown {flag} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("seed", args.seed), ("num_seeds", args.num_seeds), ("total_steps", args.total_steps),
                                  ("num_envs", args.num_envs), ("steps_per_env", args.steps_per_env),
-                                 ("checkpoint_every", args.checkpoint_every),
+                                 ("log_every", args.log_every), ("checkpoint_every", args.checkpoint_every),
                                  ("full_checkpoint_every", args.full_checkpoint_every), ("devices", args.devices),
                                  ("keep_checkpoints", args.keep_checkpoints))
                if v is not None}

@@ -71,7 +71,7 @@ def runs(tmp_path_factory):
 
     base = tmp_path_factory.mktemp("cli")
     dirs = {m: base / m for m in (PPO, TD3)}
-    budget = {PPO: ("--total-steps", "80", "--checkpoint-every", "2"), TD3: ("--total-steps", "40")}
+    budget = {PPO: ("--total-steps", "80", "--log-every", "2", "--checkpoint-every", "2"), TD3: ("--total-steps", "40")}
     outputs = {}
     phases = [
         {m: ("train.py", *tiny(m), "--method", m, *budget[m], "--run-dir", str(d)) for m, d in dirs.items()},
@@ -236,6 +236,8 @@ BAD_INPUT = [
     ("train", ("--preset", "slow"), "unknown preset 'slow'; valid: fast, paper"),
     ("train", ("--robot-angles", "polar"), "unknown robot-angles 'polar'; valid: wrapped, sincos"),
     ("train", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),
+    ("train", ("--preset", "paper", "--checkpoint-every", "2"),
+     "run.checkpoint_every (2) must be a multiple of run.log_every (10)"),
     ("train", ("--resume", "/nonexistent/run"), "/nonexistent/run is not a run directory (no config.json)"),
     ("eval", ("--checkpoint", "/nonexistent/run"), "no run directory /nonexistent/run"),
     ("eval", ("--checkpoint", "/nonexistent/run", "--episodes", "0"), "--episodes must be at least 1"),
