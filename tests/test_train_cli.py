@@ -61,29 +61,29 @@ def script(name):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """A PPO run of 4 epochs (checkpoints at 2 and 4) and a TD3 run of 2 epochs of 20 steps; then, side by
-    side, one eval.py process on the matrix of both caregivers with both receivers (one evaluation program),
-    and a copy of the PPO run cut back to what a kill while saving checkpoint 4 leaves (checkpoint 2, the
-    metrics of all 4 epochs) resumed to 4 epochs, to compare with the PPO run itself. No process reads a run
-    directory another writes (the evaluation writes its summary outside the runs); the resume finds the PPO
-    training program and the env reset in the compilation cache."""
+    """A PPO and a TD3 run (2 epochs of 20 steps); then, side by side, one eval.py process on the matrix of
+    both caregivers with both receivers (one evaluation program), and a copy of the PPO run resumed to 4 epochs
+    beside an uninterrupted 4-epoch run. No process reads a run directory another writes (the evaluation
+    writes its summary outside the runs), and every program compiles once: the second phase finds the PPO
+    training program and the env reset of the first in the compilation cache. The PPO runs keep the paper
+    preset's log_every (10, the length of the training program's metric rows), as the protocol's real command
+    in test_protocol.py does, whose training program is then this one."""
     from mjx_assist.training.checkpoint import read_config, write_config
 
     base = tmp_path_factory.mktemp("cli")
     dirs = {m: base / m for m in (PPO, TD3)}
-    budget = {PPO: ("--total-steps", "80", "--log-every", "2", "--checkpoint-every", "2"), TD3: ("--total-steps", "40")}
     outputs = {}
     phases = [
-        {m: ("train.py", *tiny(m), "--method", m, *budget[m], "--run-dir", str(d)) for m, d in dirs.items()},
+        {m: ("train.py", *tiny(m), "--method", m, "--total-steps", "40", "--run-dir", str(d)) for m, d in dirs.items()},
         {"matrix": ("eval.py", "--checkpoint", str(dirs[PPO]), str(dirs[TD3]), "--receiver", str(dirs[TD3]),
                     str(dirs[PPO]), "--episodes", "2", "--z", "0.9", "-0.9", "--json", str(base / "matrix.json"),
                     "--video", str(base / "cross.mp4")),
-         "resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80")},
+         "resume": ("train.py", "--resume", str(base / "cut"), "--total-steps", "80"),
+         "full": ("train.py", *TINY, "--method", PPO, "--total-steps", "80", "--run-dir", str(base / "full"))},
     ]
     for i, phase in enumerate(phases):
-        if i == 1:  # the run to resume: a copy (config.json names its directory) without checkpoint 4
+        if i == 1:  # the run to resume: a copy (config.json names its directory)
             shutil.copytree(dirs[PPO], base / "cut")
-            shutil.rmtree(base / "cut" / "checkpoints" / "4")
             write_config(base / "cut", read_config(dirs[PPO]).with_run(run_dir=str(base / "cut")))
         procs = {k: start(*cmd) for k, cmd in phase.items()}
         for k, p in procs.items():
@@ -95,8 +95,9 @@ def runs(tmp_path_factory):
 MATRIX = [(PPO, TD3), (PPO, PPO), (TD3, TD3), (TD3, PPO)]
 
 
-def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
-    """Mean return of seed 0's deterministic policies over `episodes` episodes, rolled out here with
+def own_rollout(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
+    """Mean return and action term (episode sums) of seed 0's deterministic policies over `episodes`
+    episodes, rolled out here with
     conftest's compiled env (not eval.py's code): the keys eval.py documents, fold_in(PRNGKey(seed), 0)
     split into reset, z and action keys."""
     from mjx_assist.agents.adversary import uniform_latents
@@ -114,11 +115,11 @@ def own_rollout_return(caregiver_dir, receiver_dir, z=None, episodes=2, seed=0):
                                "human": human.distribution(p_h, obs["human"], z)[0]})
     env = compiled("jaco")
     state = env.reset(jax.random.split(key_reset, episodes))
-    total = 0.0
+    total = {"return": 0.0, "action": 0.0}
     for _ in range(env.env.episode_steps):
         state = env.step(state, act(state.obs))
-        total = total + state.reward
-    return float(jnp.mean(total))
+        total = {"return": total["return"] + state.reward, "action": total["action"] + state.metrics["action"]}
+    return {k: float(jnp.mean(v)) for k, v in total.items()}
 
 
 @pytest.mark.parametrize("method", [PPO, TD3])
@@ -126,8 +127,8 @@ def test_train_and_eval_on_the_feeding_env(runs, method):
     """Each run's files, and eval.py's summaries and printout of the run's caregiver with both receivers."""
     base, dirs, outputs = runs
     d = dirs[method]
-    epochs = 4 if method == PPO else 2
-    assert sorted(os.listdir(d / "checkpoints")) == (["2", "4"] if method == PPO else ["2"])
+    epochs = 2
+    assert sorted(os.listdir(d / "checkpoints")) == ["2"]
     config = json.loads((d / "config.json").read_text())
     assert config["method"] == method and config["env"]["robot"] == "jaco" and config["run"]["num_envs"] == 2
     if METHODS[method].off_policy:
@@ -149,29 +150,31 @@ def test_train_and_eval_on_the_feeding_env(runs, method):
 
 
 def test_eval_returns_match_an_own_rollout_of_the_checkpoints(runs):
-    """eval.py's returns for each pairing of the matrix are those of the checkpoints' policies rolled out
-    here: one program evaluates each pairing with the networks it names. A caregiver's returns with the two
-    receivers differ: a receiver argument that was ignored would repeat them."""
+    """eval.py's return for each pairing of the matrix is that of the checkpoints' policies rolled out here
+    (not eval.py's code); its action term (both agents' actions, the networks' own outputs) is nearer to that
+    of its pairing's rollout than to that of the caregiver's other pairing: one program evaluates each pairing
+    with the networks it names, and a receiver argument that was ignored would give the other pairing's."""
     base, dirs, _ = runs
     pairings = json.loads((base / "matrix.json").read_text())["pairings"]
-    for (caregiver, receiver), summary in zip(MATRIX, pairings, strict=True):
-        # 200 steps of contact dynamics from policy means that two programs round differently: 1e-3
-        own = own_rollout_return(dirs[caregiver], dirs[receiver], (0.9, -0.9))
-        assert summary["mean"]["return"] == pytest.approx(own, rel=1e-3), (caregiver, receiver)
-    for i in (0, 2):  # each caregiver's cross and own pairings
-        a, b = pairings[i]["mean"]["return"], pairings[i + 1]["mean"]["return"]
-        assert abs(a - b) > 1e-3 * abs(b), (pairings[i]["method"], a, b)
+    own = [own_rollout(dirs[c], dirs[r], (0.9, -0.9)) for c, r in MATRIX]
+    for k, (summary, pair) in enumerate(zip(pairings, MATRIX, strict=True)):
+        got, mine, other = summary["mean"], own[k], own[k ^ 1]  # k ^ 1: the same caregiver's other pairing
+        # 200 steps of contact dynamics from policy means, which two programs round differently: a food
+        # particle hitting the person in one episode and not the other moves a 2-episode mean by 0.5 (1 in 300)
+        assert got["return"] == pytest.approx(mine["return"], rel=1e-2), (pair, got["return"], own)
+        assert abs(got["action"] - mine["action"]) < abs(got["action"] - other["action"]), (pair, got["action"], own)
     assert pairings[0]["video"] == str(base / "cross.mp4")
     assert (base / "cross.mp4").stat().st_size > 10_000  # 200 rendered frames of the first episode
 
 
-def test_resume_matches_uninterrupted(runs, tmp_path):
+def test_resume_matches_uninterrupted(runs):
     base, dirs, _ = runs
-    cut, full = base / "cut", dirs[PPO]
+    cut, full = base / "cut", base / "full"
     assert sorted(os.listdir(cut / "checkpoints")) == ["2", "4"]
     strip = lambda p: [r.split(",")[:3] + r.split(",")[4:] for r in p.read_text().splitlines()]
     a, b = strip(cut / "metrics.csv"), strip(full / "metrics.csv")
     assert len(a) == 5 and a == b  # every metric of all 4 epochs, bit for bit (steps/s aside)
+    assert strip(dirs[PPO] / "metrics.csv") == a[:3]  # the original was left alone
 
     from mjx_assist.evaluation import LoadedRun
 
@@ -179,13 +182,10 @@ def test_resume_matches_uninterrupted(runs, tmp_path):
     assert run_a.meta["epoch"] == run_b.meta["epoch"] == 4
     for x, y in zip(jax.tree.leaves(run_a.params), jax.tree.leaves(run_b.params), strict=True):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
-    # and it trained on: epoch 4's policies are not epoch 2's (the PPO run's checkpoint 2, read from a copy)
-    shutil.copytree(full, tmp_path / "at2")
-    shutil.rmtree(tmp_path / "at2" / "checkpoints" / "4")
-    before = LoadedRun(tmp_path / "at2")
-    assert before.meta["epoch"] == 2
+    # and it trained on: epoch 4's policies are not epoch 2's
+    before = LoadedRun(dirs[PPO]).params
     assert any(not np.array_equal(np.asarray(x), np.asarray(y))
-               for x, y in zip(jax.tree.leaves(before.params), jax.tree.leaves(run_a.params), strict=True))
+               for x, y in zip(jax.tree.leaves(before), jax.tree.leaves(run_a.params), strict=True))
 
 
 # ------------------------------------------------------------------------------- in this process, probe task
