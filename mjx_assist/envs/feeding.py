@@ -57,8 +57,8 @@ class FeedingState:
 
 
 class FeedingEnv:
-    """`make_env(robot, human=...)` builds one. `reset(key)` and `step(state, action)` are pure and can be
-    jitted and vmapped; `action` is {"robot": (7,), "human": (4,)}."""
+    """`make_env(robot, human=...)` builds one. `reset(key)` and `step(state, action)` are pure, jitted once
+    per env, and can be vmapped and jitted again; `action` is {"robot": (7,), "human": (4,)}."""
 
     episode_steps = EPISODE_STEPS  # every episode ends by this time limit, none earlier
 
