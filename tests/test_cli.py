@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import subprocess
@@ -38,8 +39,18 @@ def test_default_job_zero_policy(tmp_path):
         (("mjx_assist.studies.render", "--robot", "kuka"), "unknown robot 'kuka'"),
     ],
 )
-def test_bad_arguments_one_line_error(args, message):
-    r = run(*args, timeout=120)
+def test_bad_arguments_one_line_error(args, message, capsys):
+    """In this process (each tool's main()): exit status 2 and the message on stderr, no traceback; the
+    same tools' errors from a process are the case below."""
+    module = importlib.import_module(args[0])
+    with pytest.raises(SystemExit) as stop:
+        module.main(list(args[1:]))
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err.strip().splitlines()[-1] and "Traceback" not in err
+
+
+def test_bad_arguments_through_the_process():
+    r = run("mjx_assist.studies.rollout", "--envs", "0", timeout=120)
     assert r.returncode == 2
-    assert message in r.stderr
-    assert "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines()[-1].endswith("--envs must be at least 1") and "Traceback" not in r.stderr
