@@ -50,13 +50,12 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
                              f"{c.cfg.env.robot_angles}, {c.cfg.env.impl}) than {caregivers[0].dir}")
     pairs = [(c, d, load(rd, env) if rd else c, rd) for c, d in zip(caregivers, run_dirs)
              for rd in (receiver_dirs or [None])]
-    for _, _, receiver, rd in pairs:
-        human = receiver.learners["human"]
-        if z is not None and len(z) != human.latent_dim:
-            raise ValueError(f"--z needs {human.latent_dim} values for the receiver {rd or receiver.dir}, got {len(z)}")
     fixed = None if z is None else np.asarray(z, np.float32)
     pairings, spans = [], []
-    for caregiver, _, receiver, _ in pairs:
+    for caregiver, _, receiver, rd in pairs:
+        d = receiver.learners["human"].latent_dim
+        if z is not None and len(z) != d:
+            raise ValueError(f"--z needs {d} values for the receiver {rd or receiver.dir}, got {len(z)}")
         start = len(pairings)
         pairings += [Pairing(caregiver, s, receiver, s % receiver.num_seeds, episode_key(seed, s), fixed)
                      for s in range(caregiver.num_seeds)]
