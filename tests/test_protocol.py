@@ -237,6 +237,25 @@ def test_an_interrupted_evaluation_resumes_where_it_stopped(first, tmp_path):
     assert read(tmp_path / "out" / "table.json")["cells"] == read(first.out / "table.json")["cells"]
 
 
+def test_finished_runs_carried_as_their_last_policies_are_reused(first, tmp_path):
+    """What a GPU lease brings back of a finished run (config, metrics and the last checkpoint without its
+    training state) is a done run: nothing is trained, and a fresh output dir gets the same table."""
+    for src in first.root.glob("jaco-*"):
+        last = Checkpoints(src).latest_step()
+        dst = tmp_path / "runs" / src.name
+        shutil.copytree(src / "checkpoints" / str(last), dst / "checkpoints" / str(last),
+                        ignore=shutil.ignore_patterns("carry"))
+        for name in ("config.json", "metrics.csv"):
+            shutil.copy(src / name, dst / name)
+        assert not Checkpoints(dst).is_full(last) and Checkpoints(dst).steps() == [last]
+    trainer = Trainer()
+    out = protocol(spec_for(tmp_path / "runs", out_dir=str(tmp_path / "out")), trainer)
+    assert trainer.calls == []
+    assert "4 runs: 0 to train, 0 to resume, 4 reused; 0 env steps to do" in out.logs
+    assert len(out.evaluated) == 56  # computed anew, not read from the first output dir
+    assert read(tmp_path / "out" / "table.json")["cells"] == read(first.out / "table.json")["cells"]
+
+
 def test_an_interrupted_training_resumes_and_dirs_are_reused(tmp_path):
     spec = spec_for(tmp_path, methods=("ppo-ppo",))
     with pytest.raises(Interrupt):
