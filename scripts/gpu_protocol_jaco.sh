@@ -2,7 +2,8 @@
 # Copy to .whl/ with the wheelhouse (shared/scripts/gpu-wheelhouse.sh) and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
 # GPU job: train the Jaco protocol's runs (ppo-lppo-adv and the td3-td3 partners) side by side (2 processes on one GPU), then the protocol
-# (evaluation, tables), then the evaluation benchmark. Results under /tmp/res. The code runs from a snapshot
+# (evaluation, tables), then the evaluation benchmark. RUNS=1 (say) trains only the partners, EVAL=0 skips the evaluation; runs that an
+# earlier lease finished come back in as .whl/runs/pol-<run>.tgz. Results under /tmp/res. The code runs from a snapshot
 # (/tmp/code) taken at the start, so later calls that copy a changed checkout do not touch it; at the end,
 # scripts/gpu_after.sh of the then-current checkout runs if it exists (a second job for the same lease).
 set -u
@@ -12,22 +13,30 @@ cd /tmp/code
 export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4 MUJOCO_GL=egl
 R=/tmp/res; mkdir -p $R
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
+# runs finished in earlier leases, as gpu_lease.sh returned them (pol-<run>.tgz: config, metrics, last policies),
+# carried in .whl/runs/: the protocol finds them done and trains only the rest
+for t in "$LIVE"/.whl/runs/pol-*.tgz; do [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)"; done
+# RUNS: which of the plan's runs to train side by side (default both; e.g. RUNS=1 for the partners alone)
+RUNS=${RUNS:-0 1}
 ARGS="--robots jaco --methods ppo-lppo-adv --seeds 3 --partners 5 --run-root /tmp/runs --out $R/protocol"
 nvidia-smi > $R/nvidia-smi.txt 2>&1
 python -m mjx_assist.protocol $ARGS --dry-run > $R/plan.txt 2>&1; log "dry run rc=$?"
 T0=$SECONDS
 pids=()
-for k in 0 1; do
+for k in $RUNS; do
   (python -m mjx_assist.protocol $ARGS --only-run $k > $R/train_$k.log 2>&1; log "run $k rc=$? after $((SECONDS - T0)) s") &
   pids+=($!)
 done
-( while [ ! -f $R/TRAINED ]; do sleep 60; for k in 0 1; do log "run $k: $(tail -c 300 $R/train_$k.log | tr '\r' '\n' | tail -n 1)"; done; done ) &
+( while [ ! -f $R/TRAINED ]; do sleep 60; for k in $RUNS; do log "run $k: $(tail -c 300 $R/train_$k.log | tr '\r' '\n' | tail -n 1)"; done; done ) &
 wait "${pids[@]}"
 touch $R/TRAINED; log "training done after $((SECONDS - T0)) s"
 mkdir -p $R/runs
 for d in /tmp/runs/*/; do n=$(basename $d); mkdir -p $R/runs/$n; cp $d/config.json $d/metrics.csv $R/runs/$n/ 2>/dev/null; done
 T1=$SECONDS
-XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.protocol $ARGS > $R/protocol.log 2>&1; log "protocol rc=$? in $((SECONDS - T1)) s"
+# EVAL=0: train only (the full command would train any run still missing before it evaluates)
+if [ "${EVAL:-1}" = 1 ]; then
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.protocol $ARGS > $R/protocol.log 2>&1; log "protocol rc=$? in $((SECONDS - T1)) s"
+fi
 T2=$SECONDS
 XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --seeds 3 --partners 5 --subset 10 \
   --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
