@@ -2,7 +2,7 @@
 # Copy to .whl/ with the wheelhouse (shared/scripts/gpu-wheelhouse.sh) and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
 # GPU job: train the Jaco protocol's runs (ppo-lppo-adv and the td3-td3 partners) side by side (2 processes on one GPU), then the protocol
-# (evaluation, tables), then the evaluation benchmark. RUNS=1 (say) trains only the partners, EVAL=0 skips the evaluation; runs that an
+# (evaluation, tables), then the evaluation benchmark. RUNS=1 (say) trains only the partners, EVAL=0 skips the evaluation and its benchmark; runs that an
 # earlier lease finished come back in as .whl/runs/pol-<run>.tgz. Results under /tmp/res. The code runs from a snapshot
 # (/tmp/code) taken at the start, so later calls that copy a changed checkout do not touch it; at the end,
 # scripts/gpu_after.sh of the then-current checkout runs if it exists (a second job for the same lease).
@@ -33,13 +33,13 @@ touch $R/TRAINED; log "training done after $((SECONDS - T0)) s"
 mkdir -p $R/runs
 for d in /tmp/runs/*/; do n=$(basename $d); mkdir -p $R/runs/$n; cp $d/config.json $d/metrics.csv $R/runs/$n/ 2>/dev/null; done
 T1=$SECONDS
-# EVAL=0: train only (the full command would train any run still missing before it evaluates)
+# EVAL=0: train only, no evaluation nor its benchmark (the full command would train any run still missing)
 if [ "${EVAL:-1}" = 1 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.protocol $ARGS > $R/protocol.log 2>&1; log "protocol rc=$? in $((SECONDS - T1)) s"
+  T2=$SECONDS
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --seeds 3 --partners 5 --subset 10 \
+    --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
 fi
-T2=$SECONDS
-XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --seeds 3 --partners 5 --subset 10 \
-  --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
 if [ -f "$LIVE/scripts/gpu_after.sh" ]; then
   rm -rf /tmp/code2 && mkdir -p /tmp/code2 && tar -C "$LIVE" --exclude=./.whl --exclude=./.git -cf - . | tar -C /tmp/code2 -xf -
   (cd /tmp/code2 && PYTHONPATH=/tmp/site:/tmp/code2 bash scripts/gpu_after.sh); log "after rc=$?"
