@@ -446,6 +446,9 @@ def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
     cfg, _, _ = cli.parse(["--method", "td3-td3", "--checkpoint-every", "5", "--full-checkpoint-every", "50",
                            "--run-dir", str(tmp_path / "run")])
     assert (cfg.run.checkpoint_every, cfg.run.full_checkpoint_every) == (5, 50)
+    # the A/B's faster-target arm: --polyak sets τ alone, the fast preset's batch and ratio stay
+    t = cli.parse(["--method", "td3-td3", "--polyak", "0.95", "--update-ratio", "0.125"])[0].td3
+    assert (t.polyak, t.update_ratio, t.batch_size) == (0.95, 0.125, 1024)
     write_config(tmp_path / "run", cfg)
     cfg, resume, _ = cli.parse(["--resume", str(tmp_path / "run"), "--full-checkpoint-every", "100"])
     assert resume and cfg.run.full_checkpoint_every == 100

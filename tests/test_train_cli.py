@@ -233,6 +233,7 @@ BAD_INPUT = [
      "unknown method 'sac'; valid: ppo-ppo, ppo-lppo, ppo-lppo-adv, td3-td3, td3-ltd3, td3-ltd3-adv"),
     ("train", ("--method", "ppo-ppo", "--batch-size", "8"), "--batch-size applies to the TD3 methods, not ppo-ppo"),
     ("train", ("--method", "td3-td3", "--replay-size", "10"), "an epoch's 8192 transitions exceed td3.replay_size (10)"),
+    ("train", ("--method", "td3-td3", "--polyak", "1.5"), "td3.polyak must be in [0, 1], got 1.5"),
     ("train", ("--preset", "slow"), "unknown preset 'slow'; valid: fast, paper"),
     ("train", ("--robot-angles", "polar"), "unknown robot-angles 'polar'; valid: wrapped, sincos"),
     ("train", ("--num-envs", "0"), "run.num_envs must be an integer of at least 1, got 0"),

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# GPU job for one lease (issue 23): the fast preset's TD3 A/B on Jaco, 3 seeds an arm (vmapped in one process),
+# 2 M steps, the arms side by side on one GPU, each then evaluated as the paper does (eval.py: 10 deterministic
+# episodes per seed). Copy to .whl/ with the wheelhouse and gpu_ab.sh, and start with
+#   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
+# ARMS picks the arms (names below; default: the three A/B arms and TD3-LTD3). Each arm's metrics.csv,
+# config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies.
+set -u
+LIVE=$PWD
+rm -rf /tmp/code && mkdir -p /tmp/code && tar -C "$LIVE" --exclude=./.whl --exclude=./.wp --exclude=./.git -cf - . | tar -C /tmp/code -xf -
+cd /tmp/code
+export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 MUJOCO_GL=egl
+R=/tmp/res; mkdir -p $R/ab
+log() { echo "$(date +%T) $*" >> $R/queue.log; }
+nvidia-smi > $R/nvidia-smi.txt 2>&1
+J="--robot jaco --num-seeds 3"
+declare -A FLAGS=(
+  [landed]="$J --method td3-td3"                              # batch 1024, 1/128 updates per transition, polyak 0.995
+  [ratio8]="$J --method td3-td3 --update-ratio 0.125"         # 16x the updates: one per 8 transitions
+  [tau05]="$J --method td3-td3 --polyak 0.95"                 # targets 10x faster (τ 0.05)
+  [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
+  [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
+)
+ARMS=${ARMS:-landed ratio8 tau05 ltd3}
+# EXTRA: flags added to every arm (a CPU smoke run: EXTRA="--total-steps 64 --num-envs 2 ..." ARMS=tau05)
+args=(); for a in $ARMS; do args+=("$a" "${FLAGS[$a]} ${EXTRA:-}"); done
+log "arms: $ARMS"
+T0=$SECONDS
+( while [ ! -f $R/TRAINED ]; do sleep 60; for a in $ARMS; do
+    log "$a: $(tail -c 300 /tmp/logs/$a/train.log 2>/dev/null | tr '\r' '\n' | tail -n 1)"; done; done ) &
+OUT=$R/ab bash scripts/gpu_ab.sh "${args[@]}" > $R/ab.log 2>&1; log "arms rc=$? after $((SECONDS - T0)) s"
+touch $R/TRAINED
+for a in $ARMS; do cp /tmp/logs/$a/*.log $R/ab/$a/ 2>/dev/null; done
+touch $R/DONE
