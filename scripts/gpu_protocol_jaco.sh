@@ -10,15 +10,21 @@ set -u
 LIVE=$PWD
 rm -rf /tmp/code && mkdir -p /tmp/code && tar -C "$LIVE" --exclude=./.whl --exclude=./.git -cf - . | tar -C /tmp/code -xf -
 cd /tmp/code
-export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4 MUJOCO_GL=egl
+export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 MUJOCO_GL=egl
 R=/tmp/res; mkdir -p $R
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # runs finished in earlier leases, as gpu_lease.sh returned them (pol-<run>.tgz: config, metrics, last policies),
 # carried in .whl/runs/: the protocol finds them done and trains only the rest
 for t in "$LIVE"/.whl/runs/pol-*.tgz; do [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)"; done
-# RUNS: which of the plan's runs to train side by side (default both; e.g. RUNS=1 for the partners alone)
-RUNS=${RUNS:-0 1}
-ARGS="--robots jaco --methods ppo-lppo-adv --seeds 3 --partners 5 --run-root /tmp/runs --out $R/protocol"
+# METHODS: the table's methods (default ppo-lppo-adv, the paper's headline row; all six over several leases).
+# RUNS: which of the plan's runs (as plan.txt lists them: the methods, then the partners) to train side by side
+# (default all; e.g. RUNS=1 with the default METHODS for the partners alone); runs found done stop at once
+METHODS=${METHODS:-ppo-lppo-adv}
+set -- $METHODS
+RUNS=${RUNS:-$(seq -s ' ' 0 $#)}
+set -- $RUNS
+export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(min(0.4, 0.8 / $#), 2))")
+ARGS="--robots jaco --methods $METHODS --seeds 3 --partners 5 --run-root /tmp/runs --out $R/protocol"
 nvidia-smi > $R/nvidia-smi.txt 2>&1
 python -m mjx_assist.protocol $ARGS --dry-run > $R/plan.txt 2>&1; log "dry run rc=$?"
 T0=$SECONDS

@@ -4,7 +4,9 @@
 # episodes per seed). Copy to .whl/ with the wheelhouse and gpu_ab.sh, and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
 # ARMS picks the arms (names below; default: the three A/B arms and TD3-LTD3). Each arm's metrics.csv,
-# config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies.
+# config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies
+# (pol-<arm>.tgz). The landed, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
+# (the same configs): carried in .whl/runs/, gpu_protocol_jaco.sh (METHODS=...) finds them done.
 set -u
 LIVE=$PWD
 rm -rf /tmp/code && mkdir -p /tmp/code && tar -C "$LIVE" --exclude=./.whl --exclude=./.wp --exclude=./.git -cf - . | tar -C /tmp/code -xf -
