@@ -42,14 +42,16 @@ T1=$SECONDS
 # EVAL=0: train only, no evaluation nor its benchmark (the full command would train any run still missing)
 if [ "${EVAL:-1}" = 1 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.protocol $ARGS > $R/protocol.log 2>&1; log "protocol rc=$? in $((SECONDS - T1)) s"
-  T2=$SECONDS
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --seeds 3 --partners 5 --subset 10 \
-    --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
   # issue 23's TD3-TD3 row at the landed fast preset: the partners' own pairs, 10 deterministic episodes per seed
   for d in /tmp/runs/jaco-td3-td3-*/; do
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python eval.py --checkpoint $d --episodes 10 --json $R/runs/$(basename $d)/eval.json \
       > $R/eval_partners.log 2>&1; log "eval $(basename $d) rc=$?"
   done
+  T2=$SECONDS  # BENCH=0: no evaluation benchmark (fused against per-pairing), for a short lease
+  if [ "${BENCH:-1}" = 1 ]; then
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --seeds 3 --partners 5 \
+      --subset 10 --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
+  fi
 fi
 if [ -f "$LIVE/scripts/gpu_after.sh" ]; then
   rm -rf /tmp/code2 && mkdir -p /tmp/code2 && tar -C "$LIVE" --exclude=./.whl --exclude=./.git -cf - . | tar -C /tmp/code2 -xf -
