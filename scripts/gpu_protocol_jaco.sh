@@ -24,7 +24,8 @@ set -- $METHODS
 RUNS=${RUNS:-$(seq -s ' ' 0 $#)}
 set -- $RUNS
 export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(min(0.4, 0.8 / $#), 2))")
-ARGS="--robots jaco --methods $METHODS --seeds 3 --partners 5 --run-root /tmp/runs --out $R/protocol"
+# EXTRA: protocol flags after these (a CPU smoke run: EXTRA="--steps 400 --partner-steps 400 --num-envs 2 ...")
+ARGS="--robots jaco --methods $METHODS --seeds 3 --partners 5 --run-root /tmp/runs --out $R/protocol ${EXTRA:-}"
 nvidia-smi > $R/nvidia-smi.txt 2>&1
 python -m mjx_assist.protocol $ARGS --dry-run > $R/plan.txt 2>&1; log "dry run rc=$?"
 T0=$SECONDS
