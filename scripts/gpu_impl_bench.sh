@@ -23,10 +23,14 @@ if [ -n "${SHORT:-}" ]; then
 else
   specs=("jax warp:8192" "warp:32768" "warp:16384"); methods="ppo-lppo-adv td3-ltd3-adv" epochs=4
 fi
+# SPECS (";" between specs, e.g. SPECS="jax warp:8192;warp:32768") replaces the specs above; ENV_ONLY=1 stops
+# after them (a lease of 3-4 minutes)
+if [ -n "${SPECS:-}" ]; then IFS=';' read -r -a specs <<< "$SPECS"; fi
 for spec in "${specs[@]}"; do  # "IMPLS:BATCH", the impls of one spec side by side in one process
   python -m mjx_assist.studies.bench --robot jaco --batch ${spec#*:} --steps 50 --repeats 2 --impl ${spec%:*} \
     --out $R/bench_impl.jsonl >> $R/bench.log 2>&1; log "bench ${spec} rc=$?"
 done
+if [ -n "${ENV_ONLY:-}" ]; then touch $R/DONE; exit 0; fi
 if [ -n "${SHORT:-}" ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --subset 10 \
     --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$?"
