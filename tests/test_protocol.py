@@ -537,3 +537,28 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
     assert "protocol: 0 evaluations computed, 4 reused" in again.stderr
     assert [p.stat().st_mtime_ns for p in evals] == mtimes
     assert read(out / "table.json")["cells"] == table["cells"]
+
+
+def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
+    """scripts/gpu_td3_ab.sh trains its landed, ltd3 and ltd3adv arms with train.py; the Jaco protocol
+    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and the other arms as none of its runs."""
+    import importlib.util
+    import re
+
+    from mjx_assist.protocol.plan import same_run, wanted_runs
+
+    script = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
+    j = re.search(r'^J="([^"]*)"', script, re.M).group(1)
+    arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', script, re.M)}
+    assert set(arms) == {"landed", "ratio8", "tau05", "ltd3", "ltd3adv"}
+    spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
+    train_cli = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(train_cli)
+    _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
+                                   "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
+    wanted = wanted_runs(pspec, base)
+    found = {}
+    for name, flags in arms.items():
+        cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
+        found[name] = [i for i, (_, w) in enumerate(wanted) if same_run(cfg, w)]
+    assert found == {"landed": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "tau05": []}
