@@ -3,7 +3,7 @@
 # 2 M steps, the arms side by side on one GPU, each then evaluated as the paper does (eval.py: 10 deterministic
 # episodes per seed). Copy to .whl/ with the wheelhouse and gpu_ab.sh, and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
-# ARMS picks the arms (names below; default: the three A/B arms and TD3-LTD3). Each arm's metrics.csv,
+# ARMS picks the arms (names below; default: the three A/B arms and TD3-LTD3; wide4k and ltd3adv on request). Each arm's metrics.csv,
 # config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies
 # (pol-<arm>.tgz). The landed, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
 # (the same configs): carried in .whl/runs/, gpu_protocol_jaco.sh (METHODS=...) finds them done.
@@ -20,6 +20,7 @@ declare -A FLAGS=(
   [landed]="$J --method td3-td3"                              # batch 1024, 1/128 updates per transition, polyak 0.995
   [ratio8]="$J --method td3-td3 --update-ratio 0.125"         # 16x the updates: one per 8 transitions
   [tau05]="$J --method td3-td3 --polyak 0.95"                 # targets 10x faster (τ 0.05)
+  [wide4k]="$J --method td3-td3 --num-envs 4096"              # 4x the envs, same update ratio: the wall-time arm
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
 )

@@ -550,7 +550,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     script = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
     j = re.search(r'^J="([^"]*)"', script, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', script, re.M)}
-    assert set(arms) == {"landed", "ratio8", "tau05", "ltd3", "ltd3adv"}
+    assert set(arms) == {"landed", "ratio8", "tau05", "wide4k", "ltd3", "ltd3adv"}
     spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
     train_cli = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(train_cli)
@@ -561,4 +561,4 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     for name, flags in arms.items():
         cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
         found[name] = [i for i, (_, w) in enumerate(wanted) if same_run(cfg, w)]
-    assert found == {"landed": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "tau05": []}
+    assert found == {"landed": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "tau05": [], "wide4k": []}
