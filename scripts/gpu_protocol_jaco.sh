@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Copy to .whl/ with the wheelhouse (shared/scripts/gpu-wheelhouse.sh) and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
-# GPU job: train the Jaco protocol's runs (ppo-lppo-adv and the td3-td3 partners) side by side (2 processes on one GPU), then the protocol
-# (evaluation, tables), then the evaluation benchmark. RUNS=1 (say) trains only the partners, EVAL=0 skips the evaluation and its benchmark; runs that an
-# earlier lease finished come back in as .whl/runs/pol-<run>.tgz. Results under /tmp/res. The code runs from a snapshot
+# GPU job: train the Jaco protocol's runs (METHODS' and the td3-td3 partners') side by side, one process each on
+# one GPU, then the protocol (evaluation, tables), eval.py on the partners, then the evaluation benchmark.
+# RUNS, EVAL=0, BENCH=0 and EXTRA shorten it (below); runs that an earlier lease finished come back in as
+# .whl/runs/pol-<run>.tgz. Results under /tmp/res. The code runs from a snapshot
 # (/tmp/code) taken at the start, so later calls that copy a changed checkout do not touch it; at the end,
 # scripts/gpu_after.sh of the then-current checkout runs if it exists (a second job for the same lease).
 set -u
 LIVE=$PWD
-rm -rf /tmp/code && mkdir -p /tmp/code && tar -C "$LIVE" --exclude=./.whl --exclude=./.git -cf - . | tar -C /tmp/code -xf -
+rm -rf /tmp/code && mkdir -p /tmp/code && tar -C "$LIVE" --exclude=./.whl --exclude=./.wp --exclude=./.git -cf - . | tar -C /tmp/code -xf -
 cd /tmp/code
 export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 MUJOCO_GL=egl
 R=/tmp/res; mkdir -p $R
@@ -55,7 +56,7 @@ if [ "${EVAL:-1}" = 1 ]; then
   fi
 fi
 if [ -f "$LIVE/scripts/gpu_after.sh" ]; then
-  rm -rf /tmp/code2 && mkdir -p /tmp/code2 && tar -C "$LIVE" --exclude=./.whl --exclude=./.git -cf - . | tar -C /tmp/code2 -xf -
+  rm -rf /tmp/code2 && mkdir -p /tmp/code2 && tar -C "$LIVE" --exclude=./.whl --exclude=./.wp --exclude=./.git -cf - . | tar -C /tmp/code2 -xf -
   (cd /tmp/code2 && PYTHONPATH=/tmp/site:/tmp/code2 bash scripts/gpu_after.sh); log "after rc=$?"
 fi
 [ -n "${NO_DONE:-}" ] || touch $R/DONE  # a combined job (gpu_combo.sh) goes on

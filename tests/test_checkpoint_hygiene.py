@@ -5,7 +5,6 @@ the CPU time estimate."""
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 import os
 import re
@@ -18,6 +17,7 @@ import time
 import jax
 import numpy as np
 import pytest
+from cli_scripts import script
 from probe_env import ProbeEnv
 
 from mjx_assist.config import RunConfig, TrainConfig
@@ -112,9 +112,7 @@ def test_keep_checkpoints_config_and_flag(tmp_path):
     del old["run"]["keep_checkpoints"]
     assert TrainConfig.from_json(json.dumps(old)).run.keep_checkpoints == 3
 
-    spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
-    cli = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(cli)
+    cli = script("train")
     cfg, resume, _ = cli.parse(["--keep-checkpoints", "5", "--run-dir", str(tmp_path / "run")])
     assert cfg.run.keep_checkpoints == 5 and not resume
     write_config(tmp_path / "run", cfg)

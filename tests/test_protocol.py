@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 import scipy.stats
 from flax import struct
+from cli_scripts import script
 from probe_env import LENGTH, ProbeEnv
 
 from mjx_assist.config import TrainConfig
@@ -542,18 +543,15 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
 def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     """scripts/gpu_td3_ab.sh trains its landed, ltd3 and ltd3adv arms with train.py; the Jaco protocol
     (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and the other arms as none of its runs."""
-    import importlib.util
     import re
 
     from mjx_assist.protocol.plan import same_run, wanted_runs
 
-    script = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
-    j = re.search(r'^J="([^"]*)"', script, re.M).group(1)
-    arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', script, re.M)}
+    text = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
+    j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
+    arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"landed", "ratio8", "tau05", "wide4k", "ltd3", "ltd3adv"}
-    spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
-    train_cli = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(train_cli)
+    train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
     wanted = wanted_runs(pspec, base)

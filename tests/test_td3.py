@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import importlib.util
 import os
 import pathlib
 
@@ -15,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 import pytest
+from cli_scripts import script
 from probe_env import ProbeEnv
 
 from mjx_assist.agents import replay
@@ -26,7 +26,6 @@ from mjx_assist.training import make_trainer, train
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config, write_config
 from mjx_assist.training.rollout import make_latent_sampler
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 SMALL = TD3Config(hidden=(64, 64), posterior_hidden=(64, 64), batch_size=64, update_ratio=0.25, replay_size=2000,
                   start_steps=320, update_after=160)
@@ -440,9 +439,7 @@ def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
     old = fast.to_json().replace('"full_checkpoint_every": 100,', "")
     assert "full_checkpoint_every" not in old and TrainConfig.from_json(old).run.full_checkpoint_every is None
 
-    spec = importlib.util.spec_from_file_location("train_cli", os.path.join(ROOT, "train.py"))
-    cli = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(cli)
+    cli = script("train")
     cfg, _, _ = cli.parse(["--method", "td3-td3", "--checkpoint-every", "5", "--full-checkpoint-every", "50",
                            "--run-dir", str(tmp_path / "run")])
     assert (cfg.run.checkpoint_every, cfg.run.full_checkpoint_every) == (5, 50)

@@ -10,7 +10,6 @@ tests' JAX compilation cache, so identical programs (the resumed run's) compile 
 from __future__ import annotations
 
 import functools
-import importlib.util
 import json
 import os
 import shutil
@@ -21,6 +20,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from cli_scripts import script
 from conftest import compiled
 from probe_env import ProbeEnv
 
@@ -49,14 +49,6 @@ def finish(proc, timeout=1500):
     out, err = proc.communicate(timeout=timeout)
     assert proc.returncode == 0, err[-3000:]
     return out, err
-
-
-def script(name):
-    """train.py or eval.py as a module of this process."""
-    spec = importlib.util.spec_from_file_location(f"{name}_cli", os.path.join(ROOT, f"{name}.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
