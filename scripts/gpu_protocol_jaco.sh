@@ -3,7 +3,8 @@
 #   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
 # GPU job: train the Jaco protocol's runs (METHODS' and the td3-td3 partners') side by side, one process each on
 # one GPU, then the protocol (evaluation, tables), eval.py on the partners, then the evaluation benchmark.
-# RUNS, EVAL=0, BENCH=0 and EXTRA shorten it (below); runs that an earlier lease finished come back in as
+# RUNS, EVAL=0, BENCH=0 and EXTRA shorten it (below); IMPL=warp trains and evaluates on MuJoCo Warp (then carry
+# .wp/p1 and .wp/p2 in the next two calls, as gpu_impl_bench.sh's header says); runs that an earlier lease finished come back in as
 # .whl/runs/pol-<run>.tgz. Results under /tmp/res. The code runs from a snapshot
 # (/tmp/code) taken at the start, so later calls that copy a changed checkout do not touch it; at the end,
 # scripts/gpu_after.sh of the then-current checkout runs if it exists (a second job for the same lease).
@@ -14,6 +15,12 @@ cd /tmp/code
 export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 MUJOCO_GL=egl
 R=/tmp/res; mkdir -p $R
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
+IMPL=${IMPL:-jax}
+if [ "$IMPL" = warp ]; then  # warp-lang in two parts (shared/scripts/warp-parts.sh), carried by the next calls
+  for i in $(seq 90); do [ -f "$LIVE/.wp/p1/part" ] && [ -f "$LIVE/.wp/p2/part" ] && break; sleep 2; done
+  cat "$LIVE/.wp/p1/part" "$LIVE/.wp/p2/part" > /tmp/warp.zip && mkdir -p /tmp/site-warp && (cd /tmp/site-warp && unzip -q -o /tmp/warp.zip)
+  log "warp-lang unpacked rc=$?"; export PYTHONPATH=/tmp/site-warp:$PYTHONPATH
+fi
 # runs finished in earlier leases, as gpu_lease.sh returned them (pol-<run>.tgz: config, metrics, last policies),
 # carried in .whl/runs/: the protocol finds them done and trains only the rest
 for t in "$LIVE"/.whl/runs/pol-*.tgz; do [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)"; done
@@ -26,7 +33,7 @@ RUNS=${RUNS:-$(seq -s ' ' 0 $#)}
 set -- $RUNS
 export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(min(0.4, 0.8 / $#), 2))")
 # EXTRA: protocol flags after these (a CPU smoke run: EXTRA="--steps 400 --partner-steps 400 --num-envs 2 ...")
-ARGS="--robots jaco --methods $METHODS --seeds 3 --partners 5 --run-root /tmp/runs --out $R/protocol ${EXTRA:-}"
+ARGS="--robots jaco --methods $METHODS --seeds 3 --partners 5 --impl $IMPL --run-root /tmp/runs --out $R/protocol ${EXTRA:-}"
 nvidia-smi > $R/nvidia-smi.txt 2>&1
 python -m mjx_assist.protocol $ARGS --dry-run > $R/plan.txt 2>&1; log "dry run rc=$?"
 T0=$SECONDS

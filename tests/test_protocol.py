@@ -451,6 +451,7 @@ def test_head_pose_at_the_first_food_arrival():
     (["--partner-seed", "3", "--seed", "3"], "the partner population needs its own base seed"),
     (["--episodes", "0"], "episodes must be an integer of at least 1"),
     (["--partner-steps", "0"], "partner steps must be an integer of at least 1, got 0"),
+    (["--impl", "cuda"], "unknown impl 'cuda'; valid: jax, warp"),
 ])
 def test_bad_arguments_give_one_line_errors(args, message, capsys, tmp_path):
     with pytest.raises(SystemExit) as e:
@@ -486,6 +487,44 @@ def test_dry_run_says_what_it_would_do(tmp_path, capsys):
     # per robot, 30 caregiver seeds with their own receiver and 5 partners (the table's cells)
     assert "(table matrix): 360 caregiver-receiver pairings x 10 episodes" in out
     assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_impl_warp_plans_its_own_runs_beside_the_jax_ones(tmp_path, capsys):
+    """--impl warp: every run's config names the Warp backend and its dir says so; a JAX run of the same
+    method and budget in the run root is neither reused nor touched (the backends differ at fp level)."""
+    from mjx_assist.protocol.plan import plan_runs, wanted_runs
+
+    _, jax_spec, jax_base, _ = cli.parse(["--robots", "jaco", "--methods", "ppo-ppo", "--seeds", "3",
+                                         "--run-root", str(tmp_path)])
+    write_config(tmp_path / "jaco-ppo-ppo-s0x3-6000000", wanted_runs(jax_spec, jax_base)[0][1])
+    _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", "ppo-ppo", "--seeds", "3", "--impl", "warp",
+                                  "--run-root", str(tmp_path)])
+    plan = plan_runs(spec, base)
+    assert [r.dir.name for r in plan] == ["jaco-ppo-ppo-s0x3-6000000-warp", "jaco-td3-td3-s1000x5-2000000-warp"]
+    assert all(r.cfg.env.impl == "warp" and r.status == "train" for r in plan)
+    assert [r.status for r in plan_runs(jax_spec, jax_base)] == ["train", "train"]  # the JAX run: no checkpoint
+    cli.main(["--robots", "jaco", "--methods", "ppo-ppo", "--seeds", "3", "--impl", "warp", "--run-root",
+              str(tmp_path), "--dry-run"])
+    assert "2 runs: 2 to train" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["jaco-ppo-ppo-s0x3-6000000"]
+
+
+def test_an_env_trains_a_run_only_where_it_fits_it():
+    """The protocol hands its per-robot env to a run's training only where that env can step the run: same
+    backend, and under MuJoCo Warp buffers sized for the run's batch; otherwise train() builds the run's own."""
+    from types import SimpleNamespace
+
+    from mjx_assist.config import EnvConfig
+    from mjx_assist.protocol.pipeline import serving
+
+    jax_cfg = TrainConfig.preset("fast", method="ppo-ppo", num_envs=8, num_seeds=2)
+    warp_cfg = TrainConfig.preset("fast", method="ppo-ppo", env=EnvConfig(impl="warp"), num_envs=8, num_seeds=2)
+    jax_env, probe = SimpleNamespace(impl="jax", worlds=None), ProbeEnv()
+    eval_env, sized = SimpleNamespace(impl="warp", worlds=16_384), SimpleNamespace(impl="warp", worlds=16)
+    assert serving(jax_env, jax_cfg) is jax_env and serving(probe, warp_cfg) is probe
+    assert serving(jax_env, warp_cfg) is None and serving(sized, jax_cfg) is None
+    assert serving(eval_env, warp_cfg) is None and serving(sized, warp_cfg) is sized
+    assert serving(None, warp_cfg) is None
 
 
 def test_the_command_line_entry_point(tmp_path):

@@ -4,6 +4,7 @@ states the tolerances measured here."""
 
 from __future__ import annotations
 
+import json
 import pathlib
 import sys
 
@@ -21,6 +22,7 @@ from mjx_assist import make_env
 from mjx_assist.config import EnvConfig, TrainConfig
 from mjx_assist.envs import physics, reward
 from mjx_assist.envs.wrappers import BatchedAutoReset
+from mjx_assist.training.checkpoint import read_config
 
 # seed 5 draws a male (env 0) and a female (env 1) person, on different base poses
 SEED = 5
@@ -257,3 +259,29 @@ def test_training_stops_when_the_physics_loses_contacts(tmp_path, monkeypatch):
         train(cfg, env=env)
     checkpoints = tmp_path / "run" / "checkpoints"
     assert not checkpoints.exists() or not any(checkpoints.iterdir())
+
+
+def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
+    """python -m mjx_assist.protocol --impl warp, a one-epoch budget: both runs train on Warp envs sized for
+    their own batch, the evaluation on one sized for --chunk-envs, and the table names the backend of its runs."""
+    from mjx_assist.protocol import __main__ as cli
+
+    out = tmp_path / "out"
+    cli.main(["--robots", "jaco", "--methods", "ppo-ppo", "--partner-method", "ppo-ppo", "--seeds", "1",
+              "--partners", "1", "--steps", "20", "--preset", "paper", "--num-envs", "2", "--steps-per-env", "10",
+              "--episodes", "2", "--chunk-envs", "4", "--impl", "warp", "--run-root", str(tmp_path / "runs"),
+              "--out", str(out)])
+    err = capsys.readouterr().err
+    assert "2 runs: 2 to train, 0 to resume, 0 reused; 40 env steps to do" in err
+    assert "jaco: evaluating 2 of 2 results: 2 pairings x 2 episodes (0 cached)" in err
+    table = json.loads((out / "table.json").read_text())
+    assert [(r["impl"], r["env_steps"]) for r in table["runs"]] == [("warp", 20), ("warp", 20)]
+    assert all(read_config(tmp_path / "runs" / pathlib.Path(r["dir"]).name).env.impl == "warp" for r in table["runs"])
+    (cell,) = table["cells"]
+    assert -400 < cell["train"]["mean"] < 400 and -400 < cell["test"]["mean"] < 400  # measured feeding returns
+    assert "| caregiver | jaco | ppo-ppo | warp | 1 (base 0) | 20 |" in (out / "table.md").read_text()
+    # the evaluations were played on the Warp env: their stored keys carry its fingerprint, not the JAX env's
+    from mjx_assist.evaluation.fingerprint import env_fingerprint
+
+    keys = [json.loads(p.read_text())["key"]["env"] for p in (out / "evals").glob("*.json")]
+    assert len(keys) == 2 and set(keys) == {env_fingerprint(pair[1].env)} != {env_fingerprint(pair[0].env)}

@@ -8,12 +8,13 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import sys
 
 
 def parse(argv=None):
-    from mjx_assist.protocol.api import METHODS, PRESETS, ROBOTS, TrainConfig
+    from mjx_assist.protocol.api import IMPLS, METHODS, PRESETS, ROBOTS, TrainConfig
     from mjx_assist.protocol.spec import ProtocolSpec
 
     p = argparse.ArgumentParser(prog="python -m mjx_assist.protocol", description=__doc__.splitlines()[0])
@@ -30,6 +31,8 @@ def parse(argv=None):
     p.add_argument("--partner-steps", type=int, help="env steps per seed of the partners (default --steps, else 2M "
                    "for td3-td3)")
     p.add_argument("--preset", default="fast", help="training preset: fast or paper")
+    p.add_argument("--impl", default="jax", help=f"physics backend of every run and of the evaluation: "
+                   f"{', '.join(IMPLS)} (MuJoCo Warp; needs warp-lang); runs of another backend are not reused")
     p.add_argument("--devices", type=int, help="devices to shard each run's envs over (0: all)")
     p.add_argument("--num-envs", type=int, help="envs per run (default: the preset's)")
     p.add_argument("--steps-per-env", type=int, help="steps per env and epoch (default: the preset's)")
@@ -54,13 +57,15 @@ def parse(argv=None):
                             steps=args.steps, partner_steps=args.partner_steps, run_root=args.run_root,
                             out_dir=args.out, episodes=args.episodes, eval_seed=args.eval_seed, z_grid=args.z_grid,
                             matrix=args.matrix, chunk_envs=args.chunk_envs)
-        if args.preset not in PRESETS:
-            raise ValueError(f"unknown preset {args.preset!r}; valid: {', '.join(PRESETS)}")
+        for name, value, valid in (("preset", args.preset, PRESETS), ("impl", args.impl, IMPLS)):
+            if value not in valid:
+                raise ValueError(f"unknown {name} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("devices", args.devices), ("num_envs", args.num_envs),
                                  ("steps_per_env", args.steps_per_env)) if v is not None}
 
-        def base(method, preset=args.preset, run=run):  # the preset of the method's family
-            return TrainConfig.preset(preset, method=method, **run)
+        def base(method, preset=args.preset, run=run, impl=args.impl):  # the preset of the method's family
+            cfg = TrainConfig.preset(preset, method=method, **run)
+            return dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, impl=impl))
 
         base("ppo-ppo")  # bad run values fail here, with one line
     except ValueError as e:
@@ -85,15 +90,19 @@ def main(argv=None):
             plan = plan_runs(spec, base)
             if not 0 <= args.only_run < len(plan):
                 raise ValueError(f"--only-run {args.only_run}: the plan has runs 0 to {len(plan) - 1}")
-            env_cfg = base(spec.methods[0]).env
-            train_one(plan[args.only_run], make_env(plan[args.only_run].robot, human=env_cfg.human,
-                                                    robot_angles=env_cfg.robot_angles))
+            r = plan[args.only_run]
+            # a MuJoCo Warp run sizes its own env (its contact buffer) from its config: train() builds it
+            train_one(r, make_env(r.robot, human=r.cfg.env.human, robot_angles=r.cfg.env.robot_angles)
+                      if r.cfg.env.impl == "jax" else None)
             return
-        env_cfg = base(spec.methods[0]).env  # human mode and angle form: the preset's, shared by every method
+        env_cfg = base(spec.methods[0]).env  # human mode, angle form, backend: shared by every method
 
         @functools.cache  # one env per robot: its runs share it, and runs of one program share the trainer
         def env_factory(robot):
-            return make_env(robot, human=env_cfg.human, robot_angles=env_cfg.robot_angles)
+            # under MuJoCo Warp this is the evaluation's env, its buffer sized for one chunk; each run's
+            # training builds its own (pipeline: an env serves a run only where it is sized for it)
+            return make_env(robot, human=env_cfg.human, robot_angles=env_cfg.robot_angles, impl=env_cfg.impl,
+                            worlds=spec.chunk_envs if env_cfg.impl == "warp" else None)
 
         result = run_protocol(spec, base, env_factory, figures_on=args.figures)
     except (ValueError, CheckpointError) as e:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from mjx_assist import ROBOTS, make_env
 from mjx_assist.agents.methods import METHODS, Method
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
+from mjx_assist.envs.physics import IMPLS
 from mjx_assist.evaluation import Engine, LoadedRun
 from mjx_assist.training import train
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config
@@ -32,5 +33,5 @@ def write_video(frames, path, fps: int = 10):
     write(frames, path, fps=fps)
 
 
-__all__ = ["METHODS", "PRESETS", "ROBOTS", "CheckpointError", "Engine", "EnvConfig", "LoadedRun", "Method",
+__all__ = ["METHODS", "PRESETS", "ROBOTS", "CheckpointError", "Engine", "EnvConfig", "IMPLS", "LoadedRun", "Method",
            "TrainConfig", "latest_epoch", "make_env", "read_config", "state_renderer", "train", "write_video"]

@@ -167,12 +167,24 @@ def _train_missing(plan: list[PlannedRun], env, train_fn, log):
                 log(f"  {r.dir.name}: {steps:,}/{r.cfg.num_epochs * r.cfg.steps_per_epoch:,} steps per seed, "
                     f"return {metrics.get('train/episode_return', float('nan')):.2f}")
 
-        train_fn(r.cfg, env=env(r.robot), progress_fn=progress, resume=r.status == "resume")
+        train_fn(r.cfg, env=serving(env(r.robot), r.cfg), progress_fn=progress, resume=r.status == "resume")
         log(f"protocol: trained {r.dir.name} in {time.perf_counter() - t0:.0f} s")
+
+
+def serving(env, cfg: TrainConfig):
+    """env where it can train cfg's run, else None (train() then builds the run's own env): a feeding env of
+    another backend cannot, nor a MuJoCo Warp env whose buffers are sized for another batch than the run's.
+    An env without a backend (the tests' probe task) is the caller's choice."""
+    impl = getattr(env, "impl", None)
+    if impl is None:
+        return env
+    if impl != cfg.env.impl or (impl == "warp" and getattr(env, "worlds", None) != cfg.env_worlds):
+        return None
+    return env
 
 
 def _run_info(r: PlannedRun, steps: dict) -> dict:
     """steps: run dir -> env steps per seed in the checkpoint evaluated (None: not evaluated yet)."""
     return {"role": r.role, "robot": r.robot, "method": r.method, "seed": r.cfg.run.seed, "seeds": r.cfg.run.num_seeds,
             "env_steps": steps.get(str(r.dir)), "budget_steps": r.cfg.num_epochs * r.cfg.steps_per_epoch,
-            "dir": str(r.dir)}
+            "impl": r.cfg.env.impl, "dir": str(r.dir)}

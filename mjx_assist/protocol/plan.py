@@ -58,7 +58,8 @@ def run_config(base, robot: str, method: str, seed: int, num_seeds: int, steps: 
 
 def run_name(cfg: TrainConfig) -> str:
     r = cfg.run
-    return f"{cfg.env.robot}-{cfg.method}-s{r.seed}x{r.num_seeds}-{r.total_steps}"
+    backend = "" if cfg.env.impl == "jax" else f"-{cfg.env.impl}"  # the JAX runs keep the names they had
+    return f"{cfg.env.robot}-{cfg.method}-s{r.seed}x{r.num_seeds}-{r.total_steps}{backend}"
 
 
 def wanted_runs(spec: ProtocolSpec, base: TrainConfig) -> list[tuple[str, TrainConfig]]:

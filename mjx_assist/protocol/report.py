@@ -145,12 +145,12 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
                       "|---|---|---|"]
             for r, c in comparisons:
                 lines.append(f"| {r} | {c['adversarial']} vs {c['uniform']} | {c['verdict']} |")
-    lines += ["", "## Runs", "", "| role | robot | method | seeds | env steps per seed (checkpoint evaluated) | run dir |",
-              "|---|---|---|---|---|---|"]
+    lines += ["", "## Runs", "", "| role | robot | method | physics | seeds | env steps per seed (checkpoint evaluated) "
+              "| run dir |", "|---|---|---|---|---|---|---|"]
     for run in table["runs"]:
         steps = "not evaluated" if run["env_steps"] is None else f"{run['env_steps']:,}"
-        lines.append(f"| {run['role']} | {run['robot']} | {run['method']} | {run['seeds']} (base {run['seed']}) | "
-                     f"{steps} | {run['dir']} |")
+        lines.append(f"| {run['role']} | {run['robot']} | {run['method']} | {run['impl']} | {run['seeds']} "
+                     f"(base {run['seed']}) | {steps} | {run['dir']} |")
     return "\n".join(lines) + "\n"
 
 
