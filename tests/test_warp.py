@@ -285,3 +285,8 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
 
     keys = [json.loads(p.read_text())["key"]["env"] for p in (out / "evals").glob("*.json")]
     assert len(keys) == 2 and set(keys) == {env_fingerprint(pair[1].env)} != {env_fingerprint(pair[0].env)}
+    # eval.py on a Warp run trained with 2 envs plays 4 episodes at once, on an env sized for them
+    from mjx_assist.evaluation.cli import evaluate
+
+    summary = evaluate(tmp_path / "runs" / pathlib.Path(table["runs"][0]["dir"]).name, episodes=4)
+    assert summary["episodes_per_seed"] == 4 and -400 < summary["mean"]["return"] < 400
