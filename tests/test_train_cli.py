@@ -188,7 +188,7 @@ def on_probe(monkeypatch):
     import mjx_assist.training
 
     monkeypatch.setattr(mjx_assist.training, "train", functools.partial(mjx_assist.training.train, env=ProbeEnv()))
-    monkeypatch.setattr(mjx_assist.evaluation.runs, "make_env", lambda *a, **k: ProbeEnv())
+    monkeypatch.setattr(mjx_assist.evaluation.runs, "env_for", lambda *a, **k: ProbeEnv())
     return script("train"), script("eval")
 
 

@@ -40,6 +40,12 @@ def make_env(name: str, human: str | None = None, **kwargs) -> FeedingEnv:
     return FeedingEnv(robot, human=human, **kwargs)
 
 
+def env_for(cfg, worlds: int | None = None) -> FeedingEnv:
+    """The feeding env an EnvConfig describes (robot, person mode, angle form, backend); `worlds`: under
+    MuJoCo Warp the most envs stepped together (TrainConfig.env_worlds for a run's own batch)."""
+    return make_env(cfg.robot, human=cfg.human, robot_angles=cfg.robot_angles, impl=cfg.impl, worlds=worlds)
+
+
 __all__ = [
-    "ENV_IDS", "EPISODE_STEPS", "IMPLS", "ROBOTS", "ROBOT_ANGLES", "FeedingEnv", "FeedingState", "make_env", "resolve_env",
+    "ENV_IDS", "EPISODE_STEPS", "IMPLS", "ROBOTS", "ROBOT_ANGLES", "FeedingEnv", "FeedingState", "env_for", "make_env", "resolve_env",
 ]

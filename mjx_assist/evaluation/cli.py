@@ -17,7 +17,8 @@ import sys
 
 import numpy as np
 
-from mjx_assist.evaluation.engine import Engine, Pairing, episode_key
+from mjx_assist.envs import env_for
+from mjx_assist.evaluation.engine import CHUNK_ENVS, Engine, Pairing, episode_key
 from mjx_assist.evaluation.runs import LoadedRun
 from mjx_assist.training import EPISODE_TERMS
 
@@ -60,17 +61,11 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
         pairings += [Pairing(caregiver, s, receiver, s % receiver.num_seeds, episode_key(seed, s), fixed)
                      for s in range(caregiver.num_seeds)]
         spans.append((start, len(pairings)))
-    engine = Engine(env, episodes, deterministic)
     if getattr(env, "impl", "jax") == "warp":
         # the runs' env has MuJoCo Warp's buffers sized for their training batch (a paper-preset TD3 run: one
         # env per seed); this evaluation steps its own batch, so it gets an env sized for that
-        from mjx_assist.envs import make_env
-
-        e = caregivers[0].cfg.env
-        env = make_env(e.robot, human=e.human, robot_angles=e.robot_angles, impl="warp",
-                       worlds=min(len(pairings) * episodes, engine.chunk_envs))
-        engine = Engine(env, episodes, deterministic)
-    results = engine.run(pairings, record=bool(video))
+        env = env_for(caregivers[0].cfg.env, min(len(pairings) * episodes, CHUNK_ENVS))
+    results = Engine(env, episodes, deterministic).run(pairings, record=bool(video))
     summaries = []
     for (caregiver, run_dir, receiver, receiver_dir), (a, b) in zip(pairs, spans):
         own = results[a:b]

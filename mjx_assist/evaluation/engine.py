@@ -28,6 +28,8 @@ from mjx_assist.agents.methods import METHODS
 from mjx_assist.envs import EPISODE_STEPS
 from mjx_assist.training import EPISODE_TERMS
 
+CHUNK_ENVS = 16_384  # the most envs one evaluation program steps at once, by default
+
 AGENTS = ("robot", "human")
 
 
@@ -98,7 +100,7 @@ class Engine:
     One compiled program per set of network groups and batch size; the parameters are arguments, so the
     same networks with other weights (another checkpoint, another run) reuse it."""
 
-    def __init__(self, env, episodes: int, deterministic: bool = True, behaviour=None, chunk_envs: int = 16_384):
+    def __init__(self, env, episodes: int, deterministic: bool = True, behaviour=None, chunk_envs: int = CHUNK_ENVS):
         if episodes < 1:
             raise ValueError(f"episodes must be at least 1, got {episodes}")
         self.env, self.episodes, self.deterministic = env, episodes, deterministic

@@ -9,7 +9,7 @@ import jax
 import numpy as np
 
 from mjx_assist.agents.methods import make_learners
-from mjx_assist.envs import make_env
+from mjx_assist.envs import env_for
 from mjx_assist.training import checkpoint as ckpt_lib
 
 
@@ -27,7 +27,7 @@ class LoadedRun:
         wanted = (e.robot, e.robot_angles, e.impl)
         if env is None or tuple(getattr(env, k, w) for k, w in zip(("robot", "robot_angles", "impl"), wanted)) != wanted:
             # under Warp, the training batch sizes the contact buffer; the engine's chunks stay within it
-            env = make_env(e.robot, human=e.human, robot_angles=e.robot_angles, impl=e.impl, worlds=self.cfg.env_worlds)
+            env = env_for(e, self.cfg.env_worlds)
         self.env = env
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
         like = jax.eval_shape(self._init_policies)

@@ -14,7 +14,7 @@ import sys
 
 
 def parse(argv=None):
-    from mjx_assist.protocol.api import IMPLS, METHODS, PRESETS, ROBOTS, TrainConfig
+    from mjx_assist.protocol.api import CHUNK_ENVS, IMPLS, METHODS, PRESETS, ROBOTS, TrainConfig
     from mjx_assist.protocol.spec import ProtocolSpec
 
     p = argparse.ArgumentParser(prog="python -m mjx_assist.protocol", description=__doc__.splitlines()[0])
@@ -43,8 +43,8 @@ def parse(argv=None):
     p.add_argument("--z-grid", type=int, default=9, help="points per latent dimension of the z audit (default 9)")
     p.add_argument("--matrix", default="table", help="cross-play cells: table (own receiver and partners, what the "
                    "table reads; default) or full (also every method's receivers: the population heatmap)")
-    p.add_argument("--chunk-envs", type=int, default=16_384,
-                   help="most envs the evaluation program steps at once (default 16384)")
+    p.add_argument("--chunk-envs", type=int, default=CHUNK_ENVS,
+                   help=f"most envs the evaluation program steps at once (default {CHUNK_ENVS})")
     p.add_argument("--figures", action="store_true", help="also render stills and an MP4 of the corner styles")
     p.add_argument("--dry-run", action="store_true", help="print the plan and stop")
     p.add_argument("--only-run", type=int, metavar="K",
@@ -75,7 +75,7 @@ def parse(argv=None):
 
 def main(argv=None):
     p, spec, base, args = parse(argv)
-    from mjx_assist.protocol.api import CheckpointError, make_env
+    from mjx_assist.protocol.api import CheckpointError, env_for
     from mjx_assist.protocol.pipeline import run_protocol
     from mjx_assist.protocol.plan import describe, describe_evaluations, plan_runs
 
@@ -92,8 +92,7 @@ def main(argv=None):
                 raise ValueError(f"--only-run {args.only_run}: the plan has runs 0 to {len(plan) - 1}")
             r = plan[args.only_run]
             # a MuJoCo Warp run sizes its own env (its contact buffer) from its config: train() builds it
-            train_one(r, make_env(r.robot, human=r.cfg.env.human, robot_angles=r.cfg.env.robot_angles)
-                      if r.cfg.env.impl == "jax" else None)
+            train_one(r, env_for(r.cfg.env) if r.cfg.env.impl == "jax" else None)
             return
         env_cfg = base(spec.methods[0]).env  # human mode, angle form, backend: shared by every method
 
@@ -101,8 +100,8 @@ def main(argv=None):
         def env_factory(robot):
             # under MuJoCo Warp this is the evaluation's env, its buffer sized for one chunk; each run's
             # training builds its own (pipeline: an env serves a run only where it is sized for it)
-            return make_env(robot, human=env_cfg.human, robot_angles=env_cfg.robot_angles, impl=env_cfg.impl,
-                            worlds=spec.chunk_envs if env_cfg.impl == "warp" else None)
+            return env_for(dataclasses.replace(env_cfg, robot=robot),
+                           spec.chunk_envs if env_cfg.impl == "warp" else None)
 
         result = run_protocol(spec, base, env_factory, figures_on=args.figures)
     except (ValueError, CheckpointError) as e:

@@ -4,10 +4,12 @@ checkpoint store, the renderer), only this file changes."""
 from __future__ import annotations
 
 from mjx_assist import ROBOTS, make_env
+from mjx_assist.envs import env_for
 from mjx_assist.agents.methods import METHODS, Method
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs.physics import IMPLS
 from mjx_assist.evaluation import Engine, LoadedRun
+from mjx_assist.evaluation.engine import CHUNK_ENVS
 from mjx_assist.training import train
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints, read_config
 
@@ -33,5 +35,6 @@ def write_video(frames, path, fps: int = 10):
     write(frames, path, fps=fps)
 
 
-__all__ = ["METHODS", "PRESETS", "ROBOTS", "CheckpointError", "Engine", "EnvConfig", "IMPLS", "LoadedRun", "Method",
-           "TrainConfig", "latest_epoch", "make_env", "read_config", "state_renderer", "train", "write_video"]
+__all__ = ["CHUNK_ENVS", "IMPLS", "METHODS", "PRESETS", "ROBOTS", "CheckpointError", "Engine", "EnvConfig", "LoadedRun",
+           "Method", "TrainConfig", "env_for", "latest_epoch", "make_env", "read_config", "state_renderer", "train",
+           "write_video"]

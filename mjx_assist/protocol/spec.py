@@ -5,7 +5,7 @@ from __future__ import annotations
 import pathlib
 from dataclasses import dataclass
 
-from mjx_assist.protocol.api import METHODS, ROBOTS
+from mjx_assist.protocol.api import CHUNK_ENVS, METHODS, ROBOTS
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class ProtocolSpec:
     matrix: str = "table"
     """Which cross-play cells to evaluate: "table" (each caregiver seed with its own receiver and every
     partner: what the table reads) or "full" (also every method's receivers: the population heatmap)."""
-    chunk_envs: int = 16_384
+    chunk_envs: int = CHUNK_ENVS
     """Most envs the evaluation program steps at once (pairings x episodes; larger batches run in chunks)."""
     bootstrap_reps: int = 50_000
     """Resamples of the stratified bootstrap (rliable's default)."""

@@ -17,7 +17,7 @@ from flax import struct
 
 from mjx_assist.agents.methods import METHODS, make_learners
 from mjx_assist.config import TrainConfig
-from mjx_assist.envs import make_env
+from mjx_assist.envs import env_for
 from mjx_assist.envs.wrappers import BatchedAutoReset
 from mjx_assist.training import sharding
 from mjx_assist.training.rollout import (
@@ -46,8 +46,7 @@ class TrainerBase:
     def __init__(self, cfg: TrainConfig, env=None):
         self.cfg = cfg
         if env is None:
-            env = make_env(cfg.env.robot, human=cfg.env.human, robot_angles=cfg.env.robot_angles,
-                           impl=cfg.env.impl, worlds=cfg.env_worlds)
+            env = env_for(cfg.env, cfg.env_worlds)
         self.env = env
         self.method = METHODS[cfg.method]
         self.num_seeds, self.num_envs = cfg.run.num_seeds, cfg.run.num_envs
