@@ -30,7 +30,7 @@ for spec in "${specs[@]}"; do  # "IMPLS:BATCH", the impls of one spec side by si
   python -m mjx_assist.studies.bench --robot jaco --batch ${spec#*:} --steps 50 --repeats 2 --impl ${spec%:*} \
     --out $R/bench_impl.jsonl >> $R/bench.log 2>&1; log "bench ${spec} rc=$?"
 done
-if [ -n "${ENV_ONLY:-}" ]; then touch $R/DONE; exit 0; fi
+if [ -n "${ENV_ONLY:-}" ]; then [ -n "${NO_DONE:-}" ] || touch $R/DONE; exit 0; fi
 if [ -n "${SHORT:-}" ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --subset 10 \
     --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$?"

@@ -47,6 +47,9 @@ wait "${pids[@]}"
 touch $R/TRAINED; log "training done after $((SECONDS - T0)) s"
 mkdir -p $R/runs
 for d in /tmp/runs/*/; do n=$(basename $d); mkdir -p $R/runs/$n; cp $d/config.json $d/metrics.csv $R/runs/$n/ 2>/dev/null; done
+# MID: a command run from the checkout between training and evaluation, on a GPU the training has freed (a short
+# second job that should not wait for the evaluation, e.g. gpu_combo.sh's env benchmark)
+if [ -n "${MID:-}" ]; then (cd "$LIVE" && env -u XLA_PYTHON_CLIENT_MEM_FRACTION bash -c "$MID"); log "mid rc=$?"; fi
 T1=$SECONDS
 # EVAL=0: train only, no evaluation nor its benchmark (the full command would train any run still missing)
 if [ "${EVAL:-1}" = 1 ]; then
