@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
 # One lease for two jobs: the Jaco protocol (issue 20) and the Warp-vs-JAX env benchmark (issue 22, SPECS below,
-# about 4 min). The benchmark runs between the protocol's training and its evaluation: the runs' checkpoints and
-# the benchmark come back first if the lease ends early; the evaluation can be redone on CPU from the checkpoints.
+# about 4 min). By default the benchmark runs between the protocol's training and its evaluation: the runs'
+# checkpoints and the benchmark come back first, and the evaluation can be redone on CPU from the checkpoints.
+# FIRST=bench runs the benchmark before everything (a short lease: its bounded minutes first, then what
+# training finishes in the rest; a run cut off is trained again by a later lease).
 # Copy the job files and this one to .whl/ (the code to benchmark in .whl/warpcode) and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_combo.sh 5   (then the calls gpu_impl_bench.sh names: .wp/p1, .wp/p2)
 export SPECS=${SPECS:-jax warp:8192}
-MID="ENV_ONLY=1 NO_DONE=1 bash .whl/gpu_impl_bench.sh" bash .whl/gpu_protocol_jaco.sh
+if [ "${FIRST:-}" = bench ]; then
+  ENV_ONLY=1 NO_DONE=1 bash .whl/gpu_impl_bench.sh
+  bash .whl/gpu_protocol_jaco.sh
+else
+  MID="ENV_ONLY=1 NO_DONE=1 bash .whl/gpu_impl_bench.sh" bash .whl/gpu_protocol_jaco.sh
+fi
