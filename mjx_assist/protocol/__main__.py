@@ -90,9 +90,7 @@ def main(argv=None):
             plan = plan_runs(spec, base)
             if not 0 <= args.only_run < len(plan):
                 raise ValueError(f"--only-run {args.only_run}: the plan has runs 0 to {len(plan) - 1}")
-            r = plan[args.only_run]
-            # a MuJoCo Warp run sizes its own env (its contact buffer) from its config: train() builds it
-            train_one(r, env_for(r.cfg.env) if r.cfg.env.impl == "jax" else None)
+            train_one(plan[args.only_run], None)  # train() builds the run's env from its config
             return
         env_cfg = base(spec.methods[0]).env  # human mode, angle form, backend: shared by every method
 
