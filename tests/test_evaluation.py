@@ -71,15 +71,23 @@ def test_engine_equals_the_per_pairing_loop_for_a_mix_of_networks(runs):
     assert returns.shape == (len(pairings), EPISODES) and np.ptp(returns.mean(1)) > 1e-3  # pairings differ
 
 
-def test_chunks_give_the_same_numbers_and_reuse_one_program(runs):
+def test_chunks_and_segments_give_the_same_numbers_and_reuse_one_program(runs):
     pairings = mixed_pairings(runs)[:7]
-    whole = Engine(ENV, EPISODES).run(pairings)
-    engine = Engine(ENV, EPISODES, chunk_envs=2 * EPISODES)  # 4 chunks of 2 pairings, the last one padded
+    whole = Engine(ENV, EPISODES).run(pairings, record=True)
+    assert Engine(ENV, EPISODES).segment_steps == ENV.episode_steps  # the probe's 10 steps in one call
+    # 4 chunks of 2 pairings (the last one padded), each played in 2 calls of 5 steps (7 asked: 5 divides 10)
+    engine = Engine(ENV, EPISODES, chunk_envs=2 * EPISODES, segment_steps=7)
     seen = []
-    chunked = engine.run(pairings, progress=lambda done, total: seen.append((done, total)))
+    chunked = engine.run(pairings, record=True, progress=lambda done, total: seen.append((done, total)))
     for a, b in zip(whole, chunked):
-        assert_same(a, {k: v for k, v in b.items()})
-    assert engine.compiles == 1 and seen[-1] == (7 * EPISODES, 7 * EPISODES) and len(seen) == 4
+        assert_same({k: v for k, v in a.items() if k != "states"}, {k: v for k, v in b.items() if k != "states"})
+        assert len(b["states"]) == ENV.episode_steps
+        for fa, fb in zip(a["states"], b["states"]):  # the recorded episode, step by step
+            jax.tree.map(lambda u, v: np.testing.assert_allclose(u, v, rtol=1e-5, atol=1e-6), fa, fb)
+    env_steps = [d for d, _ in seen]
+    total = 7 * EPISODES * ENV.episode_steps
+    assert engine.compiles == 1 and len(seen) == 8 and seen[-1] == (total, total)
+    assert env_steps == sorted(env_steps) and env_steps[0] == 2 * EPISODES * 5  # padding is not counted
 
 
 def test_pairings_with_one_key_share_start_states_and_drawn_styles(runs):
@@ -102,7 +110,8 @@ def test_pairings_with_one_key_share_start_states_and_drawn_styles(runs):
 def test_stochastic_actions_match_the_loop_and_clip_td3_noise(runs):
     pairings = [Pairing(runs["td3-td3"], 0, runs["ppo-lppo"], 1, episode_key(1, 0)),
                 Pairing(runs["ppo-ppo"], 1, runs["td3-ltd3"], 0, episode_key(1, 1))]
-    fused = Engine(ENV, EPISODES, deterministic=False).run(pairings)
+    # in 2 calls of 5 steps: the second call's noise is drawn for steps 5..9, as the loop draws it
+    fused = Engine(ENV, EPISODES, deterministic=False, segment_steps=5).run(pairings)
     ref = Stepwise(ENV, EPISODES, deterministic=False)
     for p, got in zip(pairings, fused):
         assert_same(got, ref.play(p))

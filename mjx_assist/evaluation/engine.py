@@ -7,11 +7,13 @@ A pairing is (caregiver run, seed i, receiver run, seed j, key, styles). Its epi
 the protocol keys every pairing of caregiver seed i by `episode_key(eval_seed, i)`, which pairs its training
 and test columns and every z of its audit grid on the same start states.
 
-The program: one `vmap(env.reset)` over the batch, one `lax.scan` over the env's episode steps, each agent's
+The program: one `vmap(env.reset)` over the batch, a `lax.scan` over the env's episode steps, each agent's
 networks applied to the pairings that use them (the parameters of every seed of every run with the same
 networks stacked into one group and gathered per pairing), one `vmap(env.step)` over the whole batch, and
 the return, each reward term, the behaviour vector and (at the end) task success accumulated in the scan's
-carry. Batches larger than `chunk_envs` run in equal chunks (the last padded), so one program serves them."""
+carry. The scan is called in segments of `segment_steps` steps, the batch's states staying on the device
+between them, so that progress reaches the host during an episode. Batches larger than `chunk_envs` run in
+equal chunks (the last padded), so one program serves them."""
 
 from __future__ import annotations
 
@@ -29,6 +31,8 @@ from mjx_assist.envs import EPISODE_STEPS
 from mjx_assist.training import EPISODE_TERMS
 
 CHUNK_ENVS = 16_384  # the most envs one evaluation program steps at once, by default
+# steps per call of the program: progress reaches the host this often (every 12 min of a 1-chunk CPU run)
+SEGMENT_STEPS = 50
 
 AGENTS = ("robot", "human")
 
@@ -100,18 +104,23 @@ class Engine:
     One compiled program per set of network groups and batch size; the parameters are arguments, so the
     same networks with other weights (another checkpoint, another run) reuse it."""
 
-    def __init__(self, env, episodes: int, deterministic: bool = True, behaviour=None, chunk_envs: int = CHUNK_ENVS):
+    def __init__(self, env, episodes: int, deterministic: bool = True, behaviour=None, chunk_envs: int = CHUNK_ENVS,
+                 segment_steps: int = SEGMENT_STEPS):
         if episodes < 1:
             raise ValueError(f"episodes must be at least 1, got {episodes}")
+        if segment_steps < 1:
+            raise ValueError(f"segment steps must be at least 1, got {segment_steps}")
         self.env, self.episodes, self.deterministic = env, episodes, deterministic
         self.behaviour, self.chunk_envs = behaviour, chunk_envs
         self.steps = getattr(env, "episode_steps", EPISODE_STEPS)
+        # the largest divisor of the episode not above the asked length, so every segment is the same program
+        self.segment_steps = max(d for d in range(1, min(segment_steps, self.steps) + 1) if self.steps % d == 0)
         self._programs = {}
         self.compiles = 0  # programs built (the tests count them)
 
     # ---------------------------------------------------------------------------------------------- host side
     def run(self, pairings: list[Pairing], record: bool = False, progress=None) -> list[dict[str, np.ndarray]]:
-        """progress(done_envs, total_envs), after each chunk."""
+        """progress(done_env_steps, total_env_steps), after each segment of each chunk."""
         if not pairings:
             return []
         for p in pairings:
@@ -130,7 +139,7 @@ class Engine:
             "resets": np.stack([x[0] for x in inputs]), "z": np.stack([x[1] for x in inputs]),
             "act_keys": np.stack([x[2] for x in inputs]),
         }
-        program = self._program(groups, z_dim, record)
+        start, segment = self._program(groups, z_dim, record)
         params = {a: groups[a].stacked() for a in AGENTS}
         total = len(pairings)
         # a MuJoCo Warp env steps at most `worlds` envs together (its shared contact buffer)
@@ -140,19 +149,32 @@ class Engine:
         per_chunk = min(total, max(1, limit // self.episodes))
         chunks = math.ceil(total / per_chunk)
         pad = np.concatenate([np.arange(total), np.full(chunks * per_chunk - total, total - 1)])
-        outs = []
+        outs, done, all_steps = [], 0, total * self.episodes * self.steps
         for c in range(chunks):
             idx = pad[c * per_chunk:(c + 1) * per_chunk]
-            out = program(params["robot"], params["human"], {k: jnp.asarray(v[idx]) for k, v in arrays.items()})
-            outs.append(jax.device_get(out))
-            if progress is not None:
-                progress(min((c + 1) * per_chunk, total) * self.episodes, total * self.episodes)
+            x = {k: jnp.asarray(v[idx]) for k, v in arrays.items()}
+            real = (min((c + 1) * per_chunk, total) - c * per_chunk) * self.episodes  # the chunk's unpadded envs
+            carry, frames = start(x), []
+            for t0 in range(0, self.steps, self.segment_steps):
+                carry, f = segment(params["robot"], params["human"], x, carry, jnp.int32(t0))
+                frames.append(f)
+                if progress is not None:
+                    jax.block_until_ready(carry)
+                    done += real * self.segment_steps
+                    progress(done, all_steps)
+            state, sums = carry
+            split = lambda v: np.asarray(v).reshape(per_chunk, self.episodes, *np.shape(v)[1:])
+            out = {k: split(v) for k, v in jax.device_get(sums).items()}
+            out["task_success"] = split(np.asarray(state.info["task_success"], np.float32))
+            if record:  # [T, P, ...]: episode 0 of each pairing at every step
+                out["states"] = jax.device_get(jax.tree.map(lambda *v: jnp.concatenate(v), *frames))
+            outs.append(out)
         sums = {name: np.concatenate([o[name] for o in outs]) for name in outs[0] if name != "states"}
         if sums.pop("overflow", np.zeros(1)).any():
             raise RuntimeError("the physics lost contacts or constraint rows (MuJoCo Warp's buffers too small); "
                                "no results from this evaluation")
         results = [{name: v[k] for name, v in sums.items()} for k in range(total)]
-        if record:  # [T, P, ...] per chunk: episode 0 of each pairing at every step
+        if record:  # episode 0 of each pairing at every step, chunks joined on the pairing axis
             states = jax.tree.map(lambda *x: np.concatenate(x, axis=1), *[o["states"] for o in outs])
             for k, r in enumerate(results):
                 frames = [jax.tree.map(lambda x, k=k, t=t: x[t, k], states) for t in range(self.steps)]
@@ -174,13 +196,14 @@ class Engine:
     def _program(self, groups: dict, z_dim: int, record: bool):
         ident = (groups["robot"].idents, groups["human"].idents, z_dim, record)
         if ident not in self._programs:
-            self._programs[ident] = jax.jit(self._make_program(groups["robot"].learners,
-                                                               groups["human"].learners, record))
+            self._programs[ident] = self._make_program(groups["robot"].learners, groups["human"].learners, record)
             self.compiles += 1
         return self._programs[ident]
 
     def _make_program(self, robot_learners, human_learners, record: bool):
-        env, steps, deterministic, behaviour = self.env, self.steps, self.deterministic, self.behaviour
+        """(start, segment): start(x) -> the batch's reset states and zero sums; segment(params_r, params_h, x,
+        carry, t0) -> the carry after steps t0 .. t0 + segment_steps - 1, and (record) their frames."""
+        env, seg, deterministic, behaviour = self.env, self.segment_steps, self.deterministic, self.behaviour
         reset, step = jax.vmap(env.reset), jax.vmap(env.step)
 
         def gather(group_params, member):
@@ -196,13 +219,24 @@ class Engine:
                 out = a if out is None else jnp.where((group == g)[:, None, None], a, out)
             return out
 
-        def program(params_r, params_h, x):
+        def start(x):
+            pairs, episodes = x["resets"].shape[:2]
+            state = reset(x["resets"].reshape(pairs * episodes, *x["resets"].shape[2:]))
+            n = pairs * episodes
+            zeros = {"return": jnp.zeros(n),
+                     **{k: jnp.zeros(n) for k in (*EPISODE_TERMS, "overflow") if k in state.metrics}}
+            if behaviour is not None:
+                act0 = {a: jnp.zeros((n, env.action_size[a])) for a in AGENTS}
+                zeros.update(jax.tree.map(lambda s: jnp.zeros(s.shape, jnp.float32),
+                                          jax.eval_shape(behaviour, state, act0)))
+            return state, zeros
+
+        def segment(params_r, params_h, x, carry, t0):
             pairs, episodes = x["resets"].shape[:2]
             flat = lambda v: v.reshape(pairs * episodes, *v.shape[2:])
             split = lambda v: v.reshape(pairs, episodes, *v.shape[1:])
             p_r, p_h = gather(params_r, x["robot_member"]), gather(params_h, x["human_member"])
             no_z = jnp.zeros((pairs, episodes, 0))
-            state = reset(flat(x["resets"]))
 
             def body(carry, t):
                 state, sums = carry
@@ -224,21 +258,10 @@ class Engine:
                 frame = jax.tree.map(lambda v: split(v)[:, 0], kept) if record else None
                 return (state, sums), frame
 
-            n = pairs * episodes
-            zeros = {"return": jnp.zeros(n),
-                     **{k: jnp.zeros(n) for k in (*EPISODE_TERMS, "overflow") if k in state.metrics}}
-            if behaviour is not None:
-                act0 = {a: jnp.zeros((n, env.action_size[a])) for a in AGENTS}
-                zeros.update(jax.tree.map(lambda s: jnp.zeros(s.shape, jnp.float32),
-                                          jax.eval_shape(behaviour, state, act0)))
-            (state, sums), frames = jax.lax.scan(body, (state, zeros), jnp.arange(steps))
-            sums["task_success"] = state.info["task_success"].astype(jnp.float32)
-            out = {k: split(v) for k, v in sums.items()}
-            if record:
-                out["states"] = frames
-            return out
+            return jax.lax.scan(body, carry, t0 + jnp.arange(seg))
 
-        return program
+        # the carry is donated: a segment updates the batch's states in place, as one scan over the episode would
+        return jax.jit(start), jax.jit(segment, donate_argnums=3)
 
 
 class _Groups:

@@ -105,6 +105,7 @@ class Evaluator:
             return None
 
         def progress(done, total):
-            self.log(f"protocol: {label}{done:,}/{total:,} episodes played")
+            episodes = total // self.engine.steps
+            self.log(f"protocol: {label}{done / total:.0%} of {episodes:,} episodes played ({done:,} env steps)")
 
         return progress
