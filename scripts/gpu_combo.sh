@@ -8,8 +8,8 @@
 #   bash .whl/gpu_lease.sh start .whl/gpu_combo.sh 5   (then the calls gpu_impl_bench.sh names: .wp/p1, .wp/p2)
 export SPECS=${SPECS:-jax warp:8192}
 if [ "${FIRST:-}" = bench ]; then
-  ENV_ONLY=1 NO_DONE=1 bash .whl/gpu_impl_bench.sh
-  bash .whl/gpu_protocol_jaco.sh
+  ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
+  bash /tmp/whl/gpu_protocol_jaco.sh
 else
-  MID="ENV_ONLY=1 NO_DONE=1 bash .whl/gpu_impl_bench.sh" bash .whl/gpu_protocol_jaco.sh
+  MID="ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh" bash /tmp/whl/gpu_protocol_jaco.sh
 fi

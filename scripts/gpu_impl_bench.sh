@@ -4,19 +4,17 @@
 # 8192 envs, warp at 32768, the evaluation benchmark (issue 20), then ppo-lppo-adv's training throughput only.
 # Copy to .whl/ with the wheelhouse and a copy of the code to benchmark in .whl/warpcode, then, back to back:
 #   call 1 (carry .whl):   [SHORT=1] bash .whl/gpu_lease.sh start .whl/gpu_impl_bench.sh 5
-#   call 2 (carry .wp/p1): bash .whl/gpu_lease.sh wait 1          (.wp: shared/scripts/warp-parts.sh .wp)
-#   call 3 (carry .wp/p2): bash .whl/gpu_lease.sh wait 540, and then calls without carry
+#   call 2 (carry .wp/p1): bash /tmp/whl/gpu_lease.sh wait 1          (.wp: shared/scripts/warp-parts.sh .wp)
+#   call 3 (carry .wp/p2): bash /tmp/whl/gpu_lease.sh wait 540, and then calls without carry
 set -u
 LIVE=$PWD
 R=/tmp/res; mkdir -p $R
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
 snapshot() { rm -rf "$2" && mkdir -p "$2" && tar -C "$1" --exclude=./.whl --exclude=./.wp --exclude=./.git -cf - . | tar -C "$2" -xf -; }
-snapshot "$LIVE/.whl/warpcode" /tmp/wcode
+snapshot /tmp/whl/warpcode /tmp/wcode
 nvidia-smi > $R/nvidia-smi.txt 2>&1
 export PYTHONUNBUFFERED=1 MUJOCO_GL=egl
-for i in $(seq 90); do [ -f "$LIVE/.wp/p1/part" ] && [ -f "$LIVE/.wp/p2/part" ] && break; sleep 2; done
-cat "$LIVE/.wp/p1/part" "$LIVE/.wp/p2/part" > /tmp/warp.zip && mkdir -p /tmp/site-warp && (cd /tmp/site-warp && unzip -q -o /tmp/warp.zip)
-log "warp-lang unpacked rc=$?"
+. /tmp/whl/gpu_warp.sh
 cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
 if [ -n "${SHORT:-}" ]; then
   specs=("jax warp:8192" "warp:32768"); methods=ppo-lppo-adv epochs=2

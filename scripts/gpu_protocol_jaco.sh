@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Copy to .whl/ with the wheelhouse (shared/scripts/gpu-wheelhouse.sh) and start with
-#   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
+#   bash .whl/gpu_lease.sh start .whl/gpu_protocol_jaco.sh 540   (then: bash /tmp/whl/gpu_lease.sh wait 540, back to back)
 # GPU job: train the Jaco protocol's runs (METHODS' and the td3-td3 partners') side by side, one process each on
 # one GPU, then the protocol (evaluation, tables), eval.py on the partners, then the evaluation benchmark.
 # RUNS, EVAL=0, BENCH=0 and EXTRA shorten it (below); IMPL=warp trains and evaluates on MuJoCo Warp (then carry
@@ -17,13 +17,11 @@ R=/tmp/res; mkdir -p $R
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
 IMPL=${IMPL:-jax}
 if [ "$IMPL" = warp ]; then  # warp-lang in two parts (shared/scripts/warp-parts.sh), carried by the next calls
-  for i in $(seq 90); do [ -f "$LIVE/.wp/p1/part" ] && [ -f "$LIVE/.wp/p2/part" ] && break; sleep 2; done
-  cat "$LIVE/.wp/p1/part" "$LIVE/.wp/p2/part" > /tmp/warp.zip && mkdir -p /tmp/site-warp && (cd /tmp/site-warp && unzip -q -o /tmp/warp.zip)
-  log "warp-lang unpacked rc=$?"; export PYTHONPATH=/tmp/site-warp:$PYTHONPATH
+  . /tmp/whl/gpu_warp.sh; export PYTHONPATH=/tmp/site-warp:$PYTHONPATH
 fi
 # runs finished in earlier leases, as gpu_lease.sh returned them (pol-<run>.tgz: config, metrics, last policies),
 # carried in .whl/runs/: the protocol finds them done and trains only the rest
-for t in "$LIVE"/.whl/runs/pol-*.tgz; do [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)"; done
+for t in /tmp/whl/runs/pol-*.tgz; do [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)"; done
 # METHODS: the table's methods (default ppo-lppo-adv, the paper's headline row; all six over several leases).
 # RUNS: which of the plan's runs (as plan.txt lists them: the methods, then the partners) to train side by side
 # (default all; e.g. RUNS=1 with the default METHODS for the partners alone); runs found done stop at once

@@ -2,7 +2,7 @@
 # GPU job for one lease (issue 23): the fast preset's TD3 A/B on Jaco, 3 seeds an arm (vmapped in one process),
 # 2 M steps, the arms side by side on one GPU, each then evaluated as the paper does (eval.py: 10 deterministic
 # episodes per seed). Copy to .whl/ with the wheelhouse and gpu_ab.sh, and start with
-#   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash .whl/gpu_lease.sh wait 540, back to back)
+#   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash /tmp/whl/gpu_lease.sh wait 540, back to back)
 # ARMS picks the arms (names below; default: the three A/B arms and TD3-LTD3; wide4k and ltd3adv on request). Each arm's metrics.csv,
 # config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies
 # (pol-<arm>.tgz). The landed, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
