@@ -220,3 +220,26 @@ def test_cpu_estimate_text():
         "no GPU: 300 env steps/s measured (1 seed); the remaining 9,000 steps per seed take about 30 seconds here")
     assert [run_log.duration(s) for s in (1, 200, 7200, 3 * 86400)] == [
         "about 1 second", "about 3 minutes", "about 2.0 hours", "about 3.0 days"]
+
+
+def test_a_gpu_runs_policies_read_on_this_cpu(tmp_path):
+    """The policies an H100 lease brought back (docs/bench/protocol/jaco/policies): orbax records the device
+    that wrote each array (cuda:0) and, unless told where to put it, restores it there, which a CPU host lacks.
+    No jit: the env is built, not stepped."""
+    import pathlib
+    import tarfile
+
+    from mjx_assist.evaluation.runs import LoadedRun
+
+    name = "jaco-ppo-lppo-adv-s0x3-6000000"
+    archive = pathlib.Path(__file__).parents[1] / "docs/bench/protocol/jaco/policies" / f"pol-{name}.tgz"
+    with tarfile.open(archive) as t:
+        t.extractall(tmp_path, filter="data")
+    run = LoadedRun(tmp_path / "runs" / name)
+    assert run.meta["env_steps"] == 6_041_600 and run.cfg.run.num_seeds == 3
+    leaves = jax.tree.leaves(run.params)
+    assert all(leaf.shape[0] == 3 and np.isfinite(np.asarray(leaf)).all() for leaf in leaves)
+    assert {d.platform for leaf in leaves for d in leaf.devices()} == {jax.devices()[0].platform}
+    # trained weights, not a fresh init: the seeds' policies differ
+    first = np.asarray(leaves[0])
+    assert not np.allclose(first[0], first[1])

@@ -207,8 +207,12 @@ def _reason(error: BaseException) -> str:
 
 def _abstract(tree):
     """Shapes, dtypes and shardings: orbax restores each array straight into its place on the devices
-    (sharded over several hosts, too), whatever device count wrote it."""
-    return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=getattr(x, "sharding", None)), tree)
+    (sharded over several hosts, too), whatever device count wrote it. A leaf without a sharding (a
+    template from `jax.eval_shape`) goes to this process's default device: left unnamed, orbax would place it
+    on the device that wrote it, and a GPU run's checkpoint would not read on a CPU ("cuda:0 not found")."""
+    here = jax.sharding.SingleDeviceSharding(jax.devices()[0])
+    return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=getattr(x, "sharding", None) or here),
+                        tree)
 
 
 def _nonempty(tree) -> dict:
