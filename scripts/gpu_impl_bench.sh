@@ -2,7 +2,8 @@
 # GPU job for one lease: the env benchmark of both physics backends (Jaco), then training throughput of one PPO
 # and one TD3 method on each (issue 22). SHORT=1, for a lease of about 8 minutes: jax and warp side by side at
 # 8192 envs, warp at 32768, the evaluation benchmark (issue 20), then ppo-lppo-adv's training throughput only.
-# Copy to .whl/ with the wheelhouse and a copy of the code to benchmark in .whl/warpcode, then, back to back:
+# Copy to .whl/ with the wheelhouse and a copy of the code to benchmark in .whl/warpcode (code only, the call's
+# 64 MiB: git archive HEAD mjx_assist assets pyproject.toml train.py eval.py | tar -x -C .whl/warpcode), then:
 #   call 1 (carry .whl):   [SHORT=1] bash .whl/gpu_lease.sh start .whl/gpu_impl_bench.sh 5
 #   call 2 (carry .wp/p1): bash /tmp/whl/gpu_lease.sh wait 1          (.wp: shared/scripts/warp-parts.sh .wp)
 #   call 3 (carry .wp/p2): bash /tmp/whl/gpu_lease.sh wait 540, and then calls without carry

@@ -21,7 +21,11 @@ if [ "$IMPL" = warp ]; then  # warp-lang in two parts (shared/scripts/warp-parts
 fi
 # runs finished in earlier leases, as gpu_lease.sh returned them (pol-<run>.tgz: config, metrics, last policies),
 # carried in .whl/runs/: the protocol finds them done and trains only the rest
-for t in /tmp/whl/runs/pol-*.tgz; do [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)"; done
+# carried in .whl/runs/ or committed in docs/bench/protocol/jaco/policies/ (which travels with the checkout)
+: > /tmp/restored.txt
+for t in /tmp/whl/runs/pol-*.tgz "$LIVE"/docs/bench/protocol/jaco/policies/pol-*.tgz; do
+  [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)" && basename "$t" .tgz >> /tmp/restored.txt
+done
 # METHODS: the table's methods (default ppo-lppo-adv, the paper's headline row; all six over several leases).
 # RUNS: which of the plan's runs (as plan.txt lists them: the methods, then the partners) to train side by side
 # (default all; e.g. RUNS=1 with the default METHODS for the partners alone); runs found done stop at once
@@ -54,13 +58,15 @@ if [ "${EVAL:-1}" = 1 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.protocol $ARGS > $R/protocol.log 2>&1; log "protocol rc=$? in $((SECONDS - T1)) s"
   # issue 23's TD3-TD3 row at the landed fast preset: the partners' own pairs, 10 deterministic episodes per seed
   for d in /tmp/runs/jaco-td3-td3-*/; do
+    grep -qx "pol-$(basename $d)" /tmp/restored.txt && continue  # evaluated by the lease that trained it
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python eval.py --checkpoint $d --episodes 10 --json $R/runs/$(basename $d)/eval.json \
       > $R/eval_partners.log 2>&1; log "eval $(basename $d) rc=$?"
   done
-  T2=$SECONDS  # BENCH=0: no evaluation benchmark (fused against per-pairing), for a short lease
+  T2=$SECONDS  # BENCH=0: no evaluation benchmark (fused against per-pairing), for a short lease; BENCH_ARGS:
+  # its flags (--no-all: only the subset fused and one pairing at a time, when fused_all is measured already)
   if [ "${BENCH:-1}" = 1 ]; then
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.studies.bench_eval --robot jaco --seeds 3 --partners 5 \
-      --subset 10 --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
+      --subset 10 ${BENCH_ARGS:-} --out $R/bench_eval.jsonl > $R/bench_eval.log 2>&1; log "bench_eval rc=$? in $((SECONDS - T2)) s"
   fi
 fi
 if [ -f "$LIVE/scripts/gpu_after.sh" ]; then

@@ -34,4 +34,4 @@ T0=$SECONDS
 OUT=$R/ab bash scripts/gpu_ab.sh "${args[@]}" > $R/ab.log 2>&1; log "arms rc=$? after $((SECONDS - T0)) s"
 touch $R/TRAINED
 for a in $ARMS; do cp /tmp/logs/$a/*.log $R/ab/$a/ 2>/dev/null; done
-touch $R/DONE
+[ -n "${NO_DONE:-}" ] || touch $R/DONE  # a combined job (gpu_combo.sh JOB=td3ab) goes on
