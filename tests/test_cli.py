@@ -54,3 +54,24 @@ def test_bad_arguments_through_the_process():
     r = run("mjx_assist.studies.rollout", "--envs", "0", timeout=120)
     assert r.returncode == 2
     assert r.stderr.strip().splitlines()[-1].endswith("--envs must be at least 1") and "Traceback" not in r.stderr
+
+
+def test_bench_keeps_the_figures_of_the_configurations_that_ran(tmp_path, monkeypatch):
+    """A lease's benchmark where one implementation cannot load (2026-12-21: warp-lang missing on the GPU
+    host) still records the others, line by line as they finish, and ends with one line naming the failures."""
+    from mjx_assist.studies import bench
+
+    def measure(robot, batch, steps, repeats, variant="faithful", impl="jax"):
+        if impl == "warp":
+            raise ModuleNotFoundError("No module named 'warp'\nmore")
+        return {"robot": robot, "impl": impl, "batch": batch, "fusion_barrier": True, "device": "cpu",
+                "compile_s": 1.0, "env_steps_per_s": 10}
+
+    monkeypatch.setattr(bench, "measure", measure)
+    out = tmp_path / "bench.jsonl"
+    with pytest.raises(SystemExit) as stop:
+        bench.main(["--robot", "jaco", "--batch", "8", "16", "--impl", "warp", "jax", "--out", str(out)])
+    message = str(stop.value.code)
+    assert message.startswith("bench: 2 configuration(s) failed") and "No module named 'warp'" in message
+    assert "\n" not in message
+    assert [(r["impl"], r["batch"]) for r in map(json.loads, out.read_text().splitlines())] == [("jax", 8), ("jax", 16)]

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 
 import jax
@@ -119,13 +120,21 @@ def main(argv=None):
     # engine "mjx" is MJX's JAX implementation, "mjx-warp" MuJoCo Warp through MJX
     print("| robot | engine | variant | barrier | batch | device | compile (s) | env steps/s |")
     print("|---|---|---|---|---|---|---|---|")
+    failed = []
     for robot in robots:
         results = []
         if args.engine != "pybullet":
             for variant in args.variant:
                 for batch in args.batch:
                     for impl in args.impl:
-                        res = measure(robot, batch, args.steps, args.repeats, variant, impl)
+                        try:
+                            res = measure(robot, batch, args.steps, args.repeats, variant, impl)
+                        except Exception as e:  # noqa: BLE001  one failing configuration (a missing warp-lang,
+                            # a buffer overflow) must not cost the lease the others' figures
+                            failed.append(f"{robot} {impl} {variant} batch {batch}: {type(e).__name__}: "
+                                          f"{(str(e).splitlines() or [''])[0][:200]}")
+                            print(f"bench: failed: {failed[-1]}", file=sys.stderr, flush=True)
+                            continue
                         results.append(res)
                         print(
                             f"| {robot} | {'mjx' if impl == 'jax' else 'mjx-' + impl} | {variant} | "
@@ -133,6 +142,9 @@ def main(argv=None):
                             f"{res['device']} | {res['compile_s']} | {res['env_steps_per_s']:,} |",
                             flush=True,
                         )
+                        if args.out and args.engine == "mjx":  # at once: a lease cut short keeps what ran
+                            with open(args.out, "a") as f:
+                                f.write(json.dumps(res) + "\n")
         if args.engine != "mjx":
             pb_res = pybullet_steps_per_s(robot, args.pybullet_steps)
             results.append(pb_res)
@@ -142,10 +154,12 @@ def main(argv=None):
                 res["pybullet_ratio"] = round(ratio, 2)
                 print(f"ratio {robot}: MJX ({res['impl']}) {res['device']} batch {res['batch']} / one PyBullet process "
                       f"= {ratio:,.2f}")
-        if args.out:
+        if args.out and args.engine != "mjx":  # with the PyBullet ratios, once they are known
             with open(args.out, "a") as f:
                 for res in results:
                     f.write(json.dumps(res) + "\n")
+    if failed:
+        sys.exit(f"bench: {len(failed)} configuration(s) failed: " + "; ".join(failed))
 
 
 if __name__ == "__main__":
