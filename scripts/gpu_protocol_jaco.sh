@@ -21,7 +21,7 @@ if [ "$IMPL" = warp ]; then  # warp-lang in two parts (shared/scripts/warp-parts
 fi
 # runs finished in earlier leases, as gpu_lease.sh returned them (pol-<run>.tgz: config, metrics, last policies),
 # carried in .whl/runs/: the protocol finds them done and trains only the rest
-# carried in .whl/runs/ or committed in docs/bench/protocol/jaco/policies/ (which travels with the checkout)
+# carried in .whl/runs/ or committed in docs/bench/protocol/jaco/policies/ (under 5 MB; it travels with the checkout)
 : > /tmp/restored.txt
 for t in /tmp/whl/runs/pol-*.tgz "$LIVE"/docs/bench/protocol/jaco/policies/pol-*.tgz; do
   [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)" && basename "$t" .tgz >> /tmp/restored.txt
