@@ -315,9 +315,10 @@ class TrainConfig:
             if name == "paper":  # Spinning Up: one env, 50 updates of batch 100 after every 50 steps
                 run_kw = {"num_envs": 1, "steps_per_env": 50, "log_every": 100, "checkpoint_every": 1000,
                           "stagger_starts": False, **run_kw}
-            else:  # thousands of envs: batches of 1024, one update per 128 transitions (8 samples each)
+            else:  # thousands of envs: batches of 1024, one update per 8 transitions (each sampled ~128 times,
+                # Spinning Up's ~100); 1/128 did not learn Jaco in 2 M steps (docs/results.md, A/B of 2026-12-21)
                 run_kw = {"num_envs": 1024, "steps_per_env": 8, **run_kw}
-                td3 = TD3Config(batch_size=1024, update_ratio=1 / 128)
+                td3 = TD3Config(batch_size=1024, update_ratio=1 / 8)
             # the policies at every checkpoint, the replay buffers (GBs at 5 seeds) at every tenth
             run_kw.setdefault("full_checkpoint_every", 10 * run_kw.get("checkpoint_every", RunConfig.checkpoint_every))
         if "td3" in overrides:

@@ -218,7 +218,7 @@ def test_td3_presets_follow_spinning_up_and_the_paper():
     assert paper.run.total_steps == 2_000_000 and not paper.run.stagger_starts
     assert TrainConfig.preset("paper", method="td3-ltd3-adv").run.total_steps == 6_000_000
     fast = TrainConfig.preset("fast", method="td3-ltd3")
-    assert fast.steps_per_epoch == 8192 and fast.updates_per_epoch == 64 and fast.td3.batch_size == 1024
+    assert fast.steps_per_epoch == 8192 and fast.updates_per_epoch == 1024 and fast.td3.batch_size == 1024
     assert TrainConfig.preset("fast", method="td3-td3", total_steps=10).run.total_steps == 10
     with pytest.raises(ValueError, match="td3.replay_size"):
         TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(replay_size=100))
@@ -230,11 +230,11 @@ def test_td3_overrides_merge_into_the_preset():
     # a TD3Config sets its non-default fields over the fast preset's batch and ratio, which stay
     fast = TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(act_noise=0.2, pi_lr=3e-4))
     t = fast.td3
-    assert (t.batch_size, t.update_ratio, t.act_noise, t.pi_lr) == (1024, 1 / 128, 0.2, 3e-4)
-    assert fast.updates_per_epoch == 64
+    assert (t.batch_size, t.update_ratio, t.act_noise, t.pi_lr) == (1024, 1 / 8, 0.2, 3e-4)
+    assert fast.updates_per_epoch == 1024
     # a dict sets exactly its keys, a default value too
     d = TrainConfig.preset("fast", method="td3-ltd3", td3={"batch_size": 100, "info_every": 4})
-    assert (d.td3.batch_size, d.td3.update_ratio, d.td3.info_every) == (100, 1 / 128, 4)
+    assert (d.td3.batch_size, d.td3.update_ratio, d.td3.info_every) == (100, 1 / 8, 4)
     # the paper preset is Spinning Up's TD3 as it stands: the defaults, overrides over them
     assert TrainConfig.preset("paper", method="td3-ltd3").td3 == TD3Config()
     assert TrainConfig.preset("paper", method="td3-td3", td3={"act_noise": 0.2}).td3 == TD3Config(act_noise=0.2)

@@ -236,6 +236,35 @@ def test_auto_reset_keeps_the_shared_buffer(pair):
     assert np.isfinite(np.asarray(again.obs["robot"])).all()
 
 
+def test_soak_reads_the_shared_contact_buffer_per_env(pair, tmp_path):
+    """The soak's penetration count on Warp: each live contact of the shared buffer counts for its own env
+    (worldid), slots past nacon for none; and `soak --impl warp` runs, with zero faults on a random-action
+    chunk."""
+    from mjx_assist.studies import soak
+
+    cw = pair[1]
+    state = cw.start(SEED)
+    i = state.data._impl
+    n = int(i.nacon[0])
+    world = np.asarray(i.contact__worldid)[:n]
+    assert set(world) == {0, 1}  # food resting in both envs' spoons
+    clean = jax.device_get(soak.faults(cw.env, state))
+    assert clean["penetrating"].tolist() == [0, 0] and (clean["max_penetration"] < 0.01).all()
+    dist = i.contact__dist.at[int(np.flatnonzero(world == 1)[0])].set(-0.05)  # env 1: a contact 5 cm deep
+    dist = dist.at[n].set(-0.5)  # a dead slot (past nacon): no env's
+    planted = state.replace(data=state.data.replace(_impl=i.replace(contact__dist=dist)))
+    f = jax.device_get(soak.faults(cw.env, planted))
+    assert f["penetrating"].tolist() == [0, 1]
+    assert f["max_penetration"][1] == pytest.approx(0.05) and f["max_penetration"][0] == clean["max_penetration"][0]
+    out = tmp_path / "soak.jsonl"
+    soak.main(["--robot", "jaco", "--impl", "warp", "--steps", "200", "--batch", "2", "--chunk", "100",
+               "--out", str(out)])
+    line = json.loads(out.read_text())
+    assert (line["impl"], line["env_steps"], line["nonfinite"], line["outside"], line["penetrating"]) == (
+        "warp", 200, 0, 0, 0)
+    assert 0 < line["max_penetration"] < 0.01
+
+
 @pytest.mark.parametrize("name", ["test_rollout_tracks_twin_and_control_law", "test_spoon_pressed_on_face_forces"])
 def test_pybullet_parity_on_warp(pair, name):
     """The PyBullet-twin checks the JAX env passes (tests/parity), run on the Warp env for Jaco."""

@@ -12,6 +12,7 @@ contacts Warp's collider makes for each pair, times `worlds`, the most environme
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
@@ -70,6 +71,12 @@ class JaxPhysics:
         # MJX-JAX has a static slot for every contact the scene can make: nothing can be lost
         return jnp.zeros((), bool)
 
+    def penetration(self, d, bound: float):
+        """Per env of a batched Data: (contacts deeper than `bound` metres, the deepest one, ≥ 0); [B] each."""
+        dist = d._impl.contact.dist  # [B, slots]; pairs apart have positive distances
+        depth = jnp.maximum(-jnp.min(dist, axis=1), 0.0) if dist.shape[-1] else jnp.zeros(dist.shape[0])
+        return jnp.sum(dist < -bound, axis=1), depth
+
 
 class WarpPhysics:
     impl = "warp"
@@ -112,6 +119,18 @@ class WarpPhysics:
         i = d._impl
         return ((i.nacon[0] > self.naconmax) | (i.ncollision[0] > self.naconmax) | (i.nefc > self.njmax)
                 | ((i.overflow & self._lost) != 0))
+
+    def penetration(self, d, bound: float):
+        """As JaxPhysics's, from the buffer all envs share: its first nacon slots are live, each tagged with
+        its env (worldid)."""
+        i = d._impl
+        batch = d.qpos.shape[0]
+        live = jnp.arange(self.naconmax) < i.nacon[0]
+        world = jnp.where(live, i.contact__worldid, batch)  # dead slots go to an extra segment, dropped
+        deep = live & (i.contact__dist < -bound)
+        count = jax.ops.segment_sum(deep.astype(jnp.int32), world, num_segments=batch + 1)[:batch]
+        depth = jax.ops.segment_max(jnp.where(live, -i.contact__dist, 0.0), world, num_segments=batch + 1)[:batch]
+        return count, jnp.maximum(depth, 0.0)  # an env without contacts: segment_max's -inf
 
 
 def _warn_only(model, flags: int):

@@ -1,6 +1,7 @@
 """Soak test: many random-action env steps, counting what must never happen in a healthy simulation.
 
     python -m mjx_assist.studies.soak --robot all --steps 10000000 --batch 8192 --out docs/bench/soak.jsonl
+    python -m mjx_assist.studies.soak --impl warp ...   # the same on MuJoCo Warp (needs warp-lang)
 
 Per robot, a batch of envs steps under uniform random actions for both agents (auto-reset at the time
 limit) and every step counts, per env: non-finite values (positions, velocities, observations, reward),
@@ -21,6 +22,7 @@ import jax.numpy as jnp
 
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.feeding import IN_PLAY
+from mjx_assist.envs.physics import IMPLS
 from mjx_assist.envs.wrappers import BatchedAutoReset
 
 FLOOR_HALF_SIZE = 3.0  # the floor plane of assets/furniture.xml is 6 m × 6 m, at z = 0
@@ -38,10 +40,8 @@ def faults(env, state, penetration: float = 0.01) -> dict:
     # only particles in play count: eaten ones are moved 1 km away (as upstream), and spilled ones fall
     # through the floor, with which food does not collide here (docs/fidelity.md)
     outside = jnp.sum(away & (state.info["food_status"] == IN_PLAY), axis=1)
-    dist = d._impl.contact.dist  # [B, contacts]; pairs apart have positive distances
-    depth = jnp.maximum(-jnp.min(dist, axis=1), 0.0) if dist.shape[-1] else jnp.zeros(dist.shape[0])
-    return {"nonfinite": nonfinite, "outside": outside, "penetrating": jnp.sum(dist < -penetration, axis=1),
-            "max_penetration": depth}
+    deep, depth = env.physics.penetration(d, penetration)
+    return {"nonfinite": nonfinite, "outside": outside, "penetrating": deep, "max_penetration": depth}
 
 
 def make_soak(env, batch: int, chunk: int, penetration: float):
@@ -70,8 +70,8 @@ def make_soak(env, batch: int, chunk: int, penetration: float):
     return wrapped, soak
 
 
-def run(robot: str, steps: int, batch: int, chunk: int, seed: int, penetration: float) -> dict:
-    env = make_env(robot)
+def run(robot: str, steps: int, batch: int, chunk: int, seed: int, penetration: float, impl: str = "jax") -> dict:
+    env = make_env(robot, impl=impl, worlds=batch if impl == "warp" else None)
     wrapped, soak = make_soak(env, batch, chunk, penetration)
     key = jax.random.PRNGKey(seed)
     state = jax.jit(wrapped.reset)(jax.random.split(key, batch))
@@ -85,7 +85,7 @@ def run(robot: str, steps: int, batch: int, chunk: int, seed: int, penetration: 
             totals[k] += int(t[k])
         totals["max_penetration"] = max(totals["max_penetration"], float(t["max_penetration"]))
     seconds = time.perf_counter() - t0
-    return {"robot": robot, "env_steps": calls * batch * chunk, "batch": batch, "seed": seed,
+    return {"robot": robot, "impl": impl, "env_steps": calls * batch * chunk, "batch": batch, "seed": seed,
             "penetration_bound_m": penetration, **totals, "seconds": seconds,
             "device": jax.devices()[0].device_kind, "backend": jax.default_backend()}
 
@@ -98,6 +98,7 @@ def main(argv=None):
     p.add_argument("--chunk", type=int, default=100, help="steps per jitted call")
     p.add_argument("--penetration", type=float, default=0.01, help="contact depth counted as a fault, in m")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--impl", default="jax", choices=list(IMPLS), help="physics backend (MuJoCo Warp: warp)")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     robots = list(ROBOTS) if args.robot == ["all"] else args.robot
@@ -107,7 +108,7 @@ def main(argv=None):
     if min(args.steps, args.batch, args.chunk) < 1 or args.penetration <= 0:
         p.error("--steps, --batch and --chunk must be at least 1 and --penetration positive")
     for robot in robots:
-        line = json.dumps(run(robot, args.steps, args.batch, args.chunk, args.seed, args.penetration))
+        line = json.dumps(run(robot, args.steps, args.batch, args.chunk, args.seed, args.penetration, args.impl))
         print(line, flush=True)
         if args.out:
             with open(args.out, "a") as f:
