@@ -10,6 +10,30 @@
 # then the protocol on its TD3-TD3 and TD3-LTD3 rows, which the A/B's landed and ltd3 arms are (carry the
 # partners' policies in .whl/runs/: docs/robustness.md says where git keeps them), with only the per-pairing
 # half of the evaluation benchmark.
+# JOB=td3rows: the TD3 rows in the preset that A/B chose (one update per 8 transitions): new TD3-TD3 partners and
+# TD3-LTD3 trained side by side, the A/B's ratio8 arm reused as the TD3-TD3 caregivers (carry pol-ratio8.tgz in
+# .whl/runs/) and PPO-LPPO-adv's committed policies, all three rows evaluated against the new partners; beside
+# the training, issue 22's 10^7-step soak of every robot on MuJoCo Warp (fault counts only: its wall time,
+# shared with the training, is no claim); then the Warp-vs-JAX env benchmark (Jaco up to 65 536 envs, the other
+# robots at 16 384) and training steps/s (the new TD3 preset on JAX, PPO-LPPO-adv on both backends).
+if [ "${JOB:-}" = td3rows ]; then
+  R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
+  rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/scode && PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/scode PYTHONUNBUFFERED=1 \
+      XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 python -m mjx_assist.studies.soak --impl warp --robot all \
+      --steps 10000000 --batch 8192 --out $R/soak_warp.jsonl > $R/soak.log 2>&1; log "soak warp rc=$?" ) &
+  METHODS=${METHODS:-ppo-lppo-adv td3-td3 td3-ltd3} BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  wait  # the soak
+  ROBOTS=jaco SPECS="jax warp:8192;warp:16384;warp:32768;warp:65536" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
+  ROBOTS="pr2 baxter sawyer" SPECS="jax warp:16384" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
+  (cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+   python -m mjx_assist.studies.bench_train --robot jaco --method td3-td3 --impl jax --epochs 4 --repeats 2 \
+     --out $R/bench_train.jsonl > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 rc=$?"
+   python -m mjx_assist.studies.bench_train --robot jaco --method ppo-lppo-adv --impl warp jax --epochs 2 \
+     --repeats 2 --out $R/bench_train.jsonl > $R/bench_train_ppo.log 2>&1; log "bench_train ppo-lppo-adv rc=$?")
+  touch $R/DONE
+  exit 0
+fi
 export SPECS=${SPECS:-jax warp:8192}
 if [ "${JOB:-}" = td3ab ]; then
   NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh

@@ -25,8 +25,9 @@ fi
 # SPECS (";" between specs, e.g. SPECS="jax warp:8192;warp:32768") replaces the specs above; ENV_ONLY=1 stops
 # after them (a lease of 3-4 minutes)
 if [ -n "${SPECS:-}" ]; then IFS=';' read -r -a specs <<< "$SPECS"; fi
+# ROBOTS: the robots each spec runs on, one after the other (default jaco)
 for spec in "${specs[@]}"; do  # "IMPLS:BATCH", the impls of one spec side by side in one process
-  python -m mjx_assist.studies.bench --robot jaco --batch ${spec#*:} --steps 50 --repeats 2 --impl ${spec%:*} \
+  python -m mjx_assist.studies.bench --robot ${ROBOTS:-jaco} --batch ${spec#*:} --steps 50 --repeats 2 --impl ${spec%:*} \
     --out $R/bench_impl.jsonl >> $R/bench.log 2>&1; log "bench ${spec} rc=$?"
 done
 if [ -n "${ENV_ONLY:-}" ]; then [ -n "${NO_DONE:-}" ] || touch $R/DONE; exit 0; fi
