@@ -7,7 +7,7 @@
 # Copy the job files and this one to .whl/ (the code to benchmark in .whl/warpcode) and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_combo.sh 5   (then the calls gpu_impl_bench.sh names: .wp/p1, .wp/p2)
 # JOB=td3ab: issue 23's TD3 A/B (gpu_td3_ab.sh) instead of training the protocol's runs, then the benchmark,
-# then the protocol on its TD3-TD3 and TD3-LTD3 rows, which the A/B's landed and ltd3 arms are (carry the
+# then the protocol on its TD3-TD3 and TD3-LTD3 rows, which the A/B's preset and ltd3 arms are (carry the
 # partners' policies in .whl/runs/: docs/robustness.md says where git keeps them), with only the per-pairing
 # half of the evaluation benchmark.
 # JOB=td3rows: the TD3 rows in the preset that A/B chose (one update per 8 transitions): new TD3-TD3 partners and

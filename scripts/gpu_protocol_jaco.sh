@@ -56,7 +56,7 @@ T1=$SECONDS
 # EVAL=0: train only, no evaluation nor its benchmark (the full command would train any run still missing)
 if [ "${EVAL:-1}" = 1 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python -m mjx_assist.protocol $ARGS > $R/protocol.log 2>&1; log "protocol rc=$? in $((SECONDS - T1)) s"
-  # issue 23's TD3-TD3 row at the landed fast preset: the partners' own pairs, 10 deterministic episodes per seed
+  # issue 23's TD3-TD3 row in the fast preset: the partners' own pairs, 10 deterministic episodes per seed
   for d in /tmp/runs/jaco-td3-td3-*/; do
     grep -qx "pol-$(basename $d)" /tmp/restored.txt && continue  # evaluated by the lease that trained it
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python eval.py --checkpoint $d --episodes 10 --json $R/runs/$(basename $d)/eval.json \

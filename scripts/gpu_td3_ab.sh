@@ -3,9 +3,9 @@
 # 2 M steps, the arms side by side on one GPU, each then evaluated as the paper does (eval.py: 10 deterministic
 # episodes per seed). Copy to .whl/ with the wheelhouse and gpu_ab.sh, and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash /tmp/whl/gpu_lease.sh wait 540, back to back)
-# ARMS picks the arms (names below; default: the three A/B arms and TD3-LTD3; wide4k and ltd3adv on request). Each arm's metrics.csv,
+# ARMS picks the arms (names below; default: the preset, half its updates and TD3-LTD3; the others on request). Each arm's metrics.csv,
 # config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies
-# (pol-<arm>.tgz). The landed, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
+# (pol-<arm>.tgz). The preset, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
 # (the same configs): carried in .whl/runs/, gpu_protocol_jaco.sh (METHODS=...) finds them done.
 set -u
 LIVE=$PWD
@@ -16,15 +16,18 @@ R=/tmp/res; mkdir -p $R/ab
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
 nvidia-smi > $R/nvidia-smi.txt 2>&1
 J="--robot jaco --num-seeds 3"
+# The A/B of 2026-12-21 (docs/results.md) ran landed (then batch 1024, 1/128 updates per transition), ratio8
+# (1/8), tau05 (1/128, τ 0.05) and ltd3; ratio8 won and is the fast preset since, which `preset` now trains.
 declare -A FLAGS=(
-  [landed]="$J --method td3-td3"                              # batch 1024, 1/128 updates per transition, polyak 0.995
-  [ratio8]="$J --method td3-td3 --update-ratio 0.125"         # 16x the updates: one per 8 transitions
-  [tau05]="$J --method td3-td3 --polyak 0.95"                 # targets 10x faster (τ 0.05)
-  [wide4k]="$J --method td3-td3 --num-envs 4096"              # 4x the envs, same update ratio: the wall-time arm
+  [preset]="$J --method td3-td3"                              # the fast preset: batch 1024, 1/8, polyak 0.995
+  [ratio128]="$J --method td3-td3 --update-ratio 0.0078125"   # the preset before that A/B (16x fewer updates)
+  [ratio16]="$J --method td3-td3 --update-ratio 0.0625"       # half the preset's updates: the wall-time arm
+  [tau05]="$J --method td3-td3 --polyak 0.95"                 # the preset with targets 10x faster (τ 0.05)
+  [wide4k]="$J --method td3-td3 --num-envs 4096"              # 4x the envs, same update ratio
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
 )
-ARMS=${ARMS:-landed ratio8 tau05 ltd3}
+ARMS=${ARMS:-preset ratio16 ltd3}
 # EXTRA: flags added to every arm (a CPU smoke run: EXTRA="--total-steps 64 --num-envs 2 ..." ARMS=tau05)
 args=(); for a in $ARMS; do args+=("$a" "${FLAGS[$a]} ${EXTRA:-}"); done
 log "arms: $ARMS"

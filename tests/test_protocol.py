@@ -8,6 +8,7 @@ import itertools
 import json
 import math
 import os
+import pathlib
 import shutil
 import subprocess
 import sys
@@ -580,8 +581,10 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
 
 
 def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
-    """scripts/gpu_td3_ab.sh trains its landed, ltd3 and ltd3adv arms with train.py; the Jaco protocol
-    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and the other arms as none of its runs."""
+    """scripts/gpu_td3_ab.sh trains its preset, ltd3 and ltd3adv arms with train.py; the Jaco protocol
+    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and the other arms as none of its runs.
+    So must it the ratio8 arm of the A/B of 2026-12-21 (its stored config, docs/bench), which gpu_combo.sh
+    JOB=td3rows carries in as the TD3-TD3 caregivers, and not that A/B's landed arm (the old preset)."""
     import re
 
     from mjx_assist.protocol.plan import same_run, wanted_runs
@@ -589,7 +592,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     text = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
-    assert set(arms) == {"landed", "ratio8", "tau05", "wide4k", "ltd3", "ltd3adv"}
+    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "ltd3", "ltd3adv"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -598,4 +601,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     for name, flags in arms.items():
         cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
         found[name] = [i for i, (_, w) in enumerate(wanted) if same_run(cfg, w)]
-    assert found == {"landed": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "tau05": [], "wide4k": []}
+    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
+                     "wide4k": []}
+    ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
+    stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
+    assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])
