@@ -142,12 +142,12 @@ def test_step_by_step_matches_jax(pair, sync):
 
 
 @pytest.mark.parametrize("robot", ROBOT_PARAMS)
-def test_episode_statistics_match_jax(pair, robot):
+def test_episode_statistics_match_jax(robot):
     """20 steps from the same resets, zero and random actions, each engine on its own, every robot: the parity
     suite's tolerances (6 mm of distance per step, 0.02 rad of joint angle), hence the episode sums of the
     distance and EE-speed terms within 20 steps' worth; the same food eaten, spilled and touched; the same
     actions. Robots other than Jaco run with `-m robots`, as the JAX env's parity suite."""
-    cj, cw = pair if robot == "jaco" else (compiled(robot), compiled(robot, impl="warp"))
+    cj, cw = compiled(robot), compiled(robot, impl="warp")  # Jaco's are the `pair` fixture's (one cache)
     steps = 20
     zero = {"robot": jnp.zeros((BATCH, 7)), "human": jnp.zeros((BATCH, 4))}
     for actions in ([zero] * steps, _random_actions(7, steps)):
@@ -269,7 +269,7 @@ def test_soak_reads_the_shared_contact_buffer_per_env(pair, tmp_path):
 
 @pytest.mark.parametrize("robot", ROBOT_PARAMS)
 @pytest.mark.parametrize("name", ["test_rollout_tracks_twin_and_control_law", "test_spoon_pressed_on_face_forces"])
-def test_pybullet_parity_on_warp(pair, name, robot):
+def test_pybullet_parity_on_warp(name, robot):
     """The PyBullet-twin checks of the physics that the JAX env passes (tests/parity), run on the Warp env of
     every robot (`-m robots` for the others; the suite's other checks read the model or identical states, not
     the stepping)."""
@@ -277,7 +277,7 @@ def test_pybullet_parity_on_warp(pair, name, robot):
     sys.path.insert(0, str(pathlib.Path(__file__).parent / "parity"))
     import test_parity
 
-    getattr(test_parity, name)(pair[1] if robot == "jaco" else compiled(robot, impl="warp"))
+    getattr(test_parity, name)(compiled(robot, impl="warp"))
 
 
 def test_training_stops_when_the_physics_loses_contacts(tmp_path, monkeypatch):
