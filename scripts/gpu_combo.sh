@@ -15,8 +15,9 @@
 # TD3-LTD3 trained side by side, the A/B's ratio8 arm reused as the TD3-TD3 caregivers (carry pol-ratio8.tgz in
 # .whl/runs/) and PPO-LPPO-adv's committed policies, all three rows evaluated against the new partners; beside
 # the training, issue 22's 10^7-step soak of every robot on MuJoCo Warp (fault counts only: its wall time,
-# shared with the training, is no claim); then the Warp-vs-JAX env benchmark (Jaco up to 65 536 envs, the other
-# robots at 16 384) and training steps/s (the new TD3 preset on JAX, PPO-LPPO-adv on both backends).
+# shared with the training, is no claim); then the Warp-vs-JAX env benchmark of Jaco (up to 65 536 envs),
+# training steps/s (PPO-LPPO-adv on both backends, the new TD3 preset on JAX) and the other robots' env
+# benchmark at 16 384 envs.
 if [ "${JOB:-}" = td3rows ]; then
   R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
   rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode
@@ -25,13 +26,15 @@ if [ "${JOB:-}" = td3rows ]; then
       --steps 10000000 --batch 8192 --out $R/soak_warp.jsonl > $R/soak.log 2>&1; log "soak warp rc=$?" ) &
   METHODS=${METHODS:-ppo-lppo-adv td3-td3 td3-ltd3} BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
   wait  # the soak
-  ROBOTS=jaco SPECS="jax warp:8192;warp:16384;warp:32768;warp:65536" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
-  ROBOTS="pr2 baxter sawyer" SPECS="jax warp:16384" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
+  # in the order of what the issues still lack, so that a lease cut short loses the least: Jaco's env speed on
+  # both backends, training speed of PPO-LPPO-adv on both and of the new TD3 preset, then the other robots
+  ROBOTS=jaco SPECS="jax warp:8192;warp:32768;warp:65536" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
   (cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-   python -m mjx_assist.studies.bench_train --robot jaco --method td3-td3 --impl jax --epochs 4 --repeats 2 \
-     --out $R/bench_train.jsonl > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 rc=$?"
    python -m mjx_assist.studies.bench_train --robot jaco --method ppo-lppo-adv --impl warp jax --epochs 2 \
-     --repeats 2 --out $R/bench_train.jsonl > $R/bench_train_ppo.log 2>&1; log "bench_train ppo-lppo-adv rc=$?")
+     --repeats 2 --out $R/bench_train.jsonl > $R/bench_train_ppo.log 2>&1; log "bench_train ppo-lppo-adv rc=$?"
+   python -m mjx_assist.studies.bench_train --robot jaco --method td3-td3 --impl jax --epochs 4 --repeats 2 \
+     --out $R/bench_train.jsonl > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 rc=$?")
+  ROBOTS="pr2 baxter sawyer" SPECS="jax warp:16384" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
   touch $R/DONE
   exit 0
 fi
