@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import mujoco
 import numpy as np
 import pytest
 from conftest import BATCH
 
 from mjx_assist.envs import EPISODE_STEPS
 from mjx_assist.envs.feeding import EATEN, SPILLED
-from mjx_assist.studies.soak import faults
+from mjx_assist.studies.soak import faults, name_pairs
 
 
 def random_episode(c, seed):
@@ -58,3 +59,14 @@ def test_planted_faults_are_counted(jaco):
     np.testing.assert_array_equal(f["nonfinite"], [0, 1])
     np.testing.assert_array_equal(f["penetrating"], [1, 0])
     assert f["max_penetration"][0] == pytest.approx(0.05)
+    # the deep contact is named by its geom pair, counted once over the batch
+    mj = env.mj_model["male"]
+    pairs = np.asarray(jax.device_get(env.physics.deep_pairs(d, 0.01, mj.ngeom)))
+    g1, g2 = (int(g) for g in contact.geom[0, 0])
+    assert pairs.sum() == 1 and pairs[g1, g2] == 1
+    named = name_pairs(mj, pairs)
+    assert list(named.values()) == [1]
+    a, b = list(named)[0].split(" / ")
+    for g, label in ((g1, a), (g2, b)):
+        assert label == (mujoco.mj_id2name(mj, mujoco.mjtObj.mjOBJ_GEOM, g)
+                         or f"{mujoco.mj_id2name(mj, mujoco.mjtObj.mjOBJ_BODY, int(mj.geom_bodyid[g]))}#{g}")

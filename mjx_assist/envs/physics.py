@@ -77,6 +77,14 @@ class JaxPhysics:
         depth = jnp.maximum(-jnp.min(dist, axis=1), 0.0) if dist.shape[-1] else jnp.zeros(dist.shape[0])
         return jnp.sum(dist < -bound, axis=1), depth
 
+    def deep_pairs(self, d, bound: float, ngeom: int):
+        """[ngeom, ngeom] counts, over the whole batch, of contacts deeper than `bound` by (geom 1, geom 2):
+        which bodies a fault involves."""
+        con = d._impl.contact
+        g = con.geom.reshape(-1, 2)
+        deep = (con.dist.reshape(-1) < -bound).astype(jnp.int32)
+        return jnp.zeros((ngeom, ngeom), jnp.int32).at[g[:, 0], g[:, 1]].add(deep)
+
 
 class WarpPhysics:
     impl = "warp"
@@ -131,6 +139,13 @@ class WarpPhysics:
         count = jax.ops.segment_sum(deep.astype(jnp.int32), world, num_segments=batch + 1)[:batch]
         depth = jax.ops.segment_max(jnp.where(live, -i.contact__dist, 0.0), world, num_segments=batch + 1)[:batch]
         return count, jnp.maximum(depth, 0.0)  # an env without contacts: segment_max's -inf
+
+    def deep_pairs(self, d, bound: float, ngeom: int):
+        """As JaxPhysics's, over the shared buffer's live slots."""
+        i = d._impl
+        deep = ((jnp.arange(self.naconmax) < i.nacon[0]) & (i.contact__dist < -bound)).astype(jnp.int32)
+        g = jnp.clip(i.contact__geom, 0, ngeom - 1)
+        return jnp.zeros((ngeom, ngeom), jnp.int32).at[g[:, 0], g[:, 1]].add(deep)
 
 
 def _warn_only(model, flags: int):

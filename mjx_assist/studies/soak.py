@@ -7,8 +7,9 @@ Per robot, a batch of envs steps under uniform random actions for both agents (a
 limit) and every step counts, per env: non-finite values (positions, velocities, observations, reward),
 food particles in play outside the world (beyond the 6 m × 6 m floor or below it; eaten and spilled
 ones leave by design), and contacts that penetrate
-deeper than `--penetration` (default 1 cm; MuJoCo's soft contacts allow some millimetres). Prints one JSON
-line per robot; a healthy scene has zero of all three.
+deeper than `--penetration` (default 1 cm; MuJoCo's soft contacts allow some millimetres), and which geom
+pairs those deep contacts were (`deep_pairs`). Prints one JSON line per robot; a healthy scene has zero of
+all three.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import time
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.feeding import IN_PLAY
@@ -48,6 +50,7 @@ def make_soak(env, batch: int, chunk: int, penetration: float):
     """soak(state, key) -> (state, totals): `chunk` random-action steps of the batch in one scan; totals
     are the summed fault counts and the deepest penetration seen."""
     wrapped = BatchedAutoReset(env)
+    ngeom = env.mj_model["male"].ngeom
 
     def step(carry, key):
         state, totals = carry
@@ -57,13 +60,14 @@ def make_soak(env, batch: int, chunk: int, penetration: float):
         state = wrapped.step(state, action)
         f = faults(env, state, penetration)
         totals = {k: totals[k] + jnp.sum(f[k]) for k in ("nonfinite", "outside", "penetrating")} | {
-            "max_penetration": jnp.maximum(totals["max_penetration"], jnp.max(f["max_penetration"]))}
+            "max_penetration": jnp.maximum(totals["max_penetration"], jnp.max(f["max_penetration"])),
+            "deep_pairs": totals["deep_pairs"] + env.physics.deep_pairs(state.data, penetration, ngeom)}
         return (state, totals), None
 
     @jax.jit
     def soak(state, key):
         totals = {"nonfinite": jnp.int32(0), "outside": jnp.int32(0), "penetrating": jnp.int32(0),
-                  "max_penetration": jnp.float32(0)}
+                  "max_penetration": jnp.float32(0), "deep_pairs": jnp.zeros((ngeom, ngeom), jnp.int32)}
         (state, totals), _ = jax.lax.scan(step, (state, totals), jax.random.split(key, chunk))
         return state, totals
 
@@ -77,6 +81,7 @@ def run(robot: str, steps: int, batch: int, chunk: int, seed: int, penetration: 
     state = jax.jit(wrapped.reset)(jax.random.split(key, batch))
     calls = max(1, -(-steps // (batch * chunk)))
     totals = {"nonfinite": 0, "outside": 0, "penetrating": 0, "max_penetration": 0.0}
+    pairs = 0
     t0 = time.perf_counter()
     for i in range(calls):
         state, t = soak(state, jax.random.fold_in(key, i))
@@ -84,10 +89,20 @@ def run(robot: str, steps: int, batch: int, chunk: int, seed: int, penetration: 
         for k in ("nonfinite", "outside", "penetrating"):
             totals[k] += int(t[k])
         totals["max_penetration"] = max(totals["max_penetration"], float(t["max_penetration"]))
+        pairs = pairs + t["deep_pairs"]
     seconds = time.perf_counter() - t0
     return {"robot": robot, "impl": impl, "env_steps": calls * batch * chunk, "batch": batch, "seed": seed,
-            "penetration_bound_m": penetration, **totals, "seconds": seconds,
-            "device": jax.devices()[0].device_kind, "backend": jax.default_backend()}
+            "penetration_bound_m": penetration, **totals, "deep_pairs": name_pairs(env.mj_model["male"], pairs),
+            "seconds": seconds, "device": jax.devices()[0].device_kind, "backend": jax.default_backend()}
+
+
+def name_pairs(mj, counts) -> dict:
+    """{"geom / geom": count} of the nonzero cells of a [ngeom, ngeom] count matrix, most frequent first
+    (geoms without a name go by their body's name and index)."""
+    def name(g):
+        return mj.geom(g).name or f"{mj.body(mj.geom_bodyid[g]).name}#{g}"
+    cells = [(int(counts[a, b]), a, b) for a, b in zip(*np.nonzero(counts))]
+    return {f"{name(a)} / {name(b)}": n for n, a, b in sorted(cells, key=lambda c: (-c[0], c[1], c[2]))}
 
 
 def main(argv=None):
