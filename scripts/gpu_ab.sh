@@ -5,7 +5,8 @@
 #   usage: scripts/gpu_ab.sh NAME "TRAIN.PY FLAGS" [NAME "FLAGS" ...]
 set -u
 n=$(( $# / 2 ))
-export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(0.9 / $n, 2))") PYTHONUNBUFFERED=1
+# AB_MEM: the GPU memory share of all the runs together (default 0.9; less where another job shares the GPU)
+export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(${AB_MEM:-0.9} / $n, 2))") PYTHONUNBUFFERED=1
 pids=()
 while [ $# -ge 2 ]; do
   name=$1 flags=$2; shift 2

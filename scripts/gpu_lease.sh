@@ -18,6 +18,8 @@ case "${1:-}" in
   wait) w=$2 ;;
   *) echo "usage: gpu_lease.sh start JOBFILE WAIT | wait WAIT"; exit 2 ;;
 esac
+# runs carried by a later call (.runs/, scripts/gpu_prepare.sh: those that did not fit beside call 1's wheels)
+if [ -d .runs ]; then mkdir -p /tmp/whl/runs && cp .runs/*.tgz /tmp/whl/runs/ && echo "runs added: $(ls .runs | tr '\n' ' ')"; fi
 end=$((SECONDS + w))
 while [ "$SECONDS" -lt "$end" ] && [ ! -f "$res/DONE" ]; do sleep 5; done
 tar -czf "$OUT/res.tgz" -C /tmp res 2>/dev/null

@@ -1,19 +1,40 @@
 #!/usr/bin/env bash
 # Before a lease: copies the GPU job files and a snapshot of HEAD's code (.whl/warpcode) into .whl/, optionally
 # replaces .whl/runs/ with the given policies of earlier runs (pol-<run>.tgz, as gpu_lease.sh returns them), and
-# checks that call 1 (carry .whl) fits a device call's 64 MiB and that warp-lang's two parts are at hand.
+# checks that call 1 (carry .whl) fits a device call's 64 MiB, the checkout's own files included, and that
+# warp-lang's two parts are at hand. Runs that do not fit beside the wheels go to .runs/ instead: a later call
+# carries it (carry [".runs"]), and gpu_lease.sh adds them to the job's runs (before its protocol stage reads them).
 #   bash scripts/gpu_prepare.sh [POL_TGZ ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 die() { echo "gpu_prepare.sh: $*" >&2; exit 1; }
 [ -d .whl ] || die "no .whl: build it with ../shared/scripts/gpu-wheelhouse.sh .whl"
 for t in "$@"; do [ -f "$t" ] || die "no such file: $t"; done
+grep -qx '/.runs/' .git/info/exclude 2>/dev/null || echo '/.runs/' >> .git/info/exclude
 cp scripts/gpu_*.sh .whl/
 rm -rf .whl/warpcode && mkdir -p .whl/warpcode
 git archive HEAD mjx_assist assets pyproject.toml train.py eval.py | tar -x -C .whl/warpcode
-if [ $# -gt 0 ]; then rm -rf .whl/runs && mkdir -p .whl/runs && cp "$@" .whl/runs/; fi
+limit=$((64 * 1048576))
+# what travels with every call besides the carried paths: tracked and untracked-not-ignored files
+tree=$(git ls-files -z --cached --others --exclude-standard | xargs -0 -r du -cb 2>/dev/null | tail -1 | cut -f1)
+if [ $# -gt 0 ]; then
+  rm -rf .whl/runs .runs && mkdir -p .whl/runs
+  # smallest first into .whl/runs while call 1 fits (2 MiB kept spare), the rest into .runs/
+  for t in $(ls -S -r "$@"); do
+    if [ $(( $(du -sb .whl | cut -f1) + $(stat -c %s "$t") + tree )) -lt $((limit - 2 * 1048576)) ]; then
+      cp "$t" .whl/runs/
+    else
+      mkdir -p .runs && cp "$t" .runs/
+    fi
+  done
+fi
 size=$(du -sb .whl | cut -f1)
-echo "runs carried: $(ls .whl/runs 2>/dev/null | tr '\n' ' ')"
-echo "call 1 carries .whl: $((size / 1048576)) MiB"
-[ "$size" -lt $((64 * 1048576)) ] || die ".whl is over 64 MiB: carry fewer runs"
+echo "runs carried by call 1 (.whl/runs): $(ls .whl/runs 2>/dev/null | tr '\n' ' ')"
+echo "call 1 carries .whl: $((size / 1048576)) MiB, with the checkout $(( (size + tree) / 1048576 )) MiB"
+[ $((size + tree)) -lt "$limit" ] || die ".whl and the checkout are over 64 MiB: carry fewer runs"
+if [ -d .runs ]; then
+  r=$(du -sb .runs | cut -f1)
+  echo "runs for a later call (carry [\".runs\"]): $(ls .runs | tr '\n' ' ')($(( (r + tree) / 1048576 )) MiB with the checkout)"
+  [ $((r + tree)) -lt "$limit" ] || die ".runs and the checkout are over 64 MiB"
+fi
 for p in p1 p2; do [ -f ".wp/$p/part" ] || echo "warning: no .wp/$p/part (../shared/scripts/warp-parts.sh .wp)" >&2; done

@@ -24,6 +24,8 @@ declare -A FLAGS=(
   [ratio16]="$J --method td3-td3 --update-ratio 0.0625"       # half the preset's updates: the wall-time arm
   [tau05]="$J --method td3-td3 --polyak 0.95"                 # the preset with targets 10x faster (τ 0.05)
   [wide4k]="$J --method td3-td3 --num-envs 4096"              # 4x the envs, same update ratio
+  [b4k]="$J --method td3-td3 --batch-size 4096 --update-ratio 0.03125"  # 4x the batch, 1/4 the updates: the
+                                                            # same ~128 draws per transition in 256 steps, not 1 024
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
 )

@@ -592,17 +592,20 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     text = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
-    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "ltd3", "ltd3adv"}
+    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "ltd3", "ltd3adv"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
     wanted = wanted_runs(pspec, base)
-    found = {}
+    found, cfgs = {}, {}
     for name, flags in arms.items():
-        cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
+        cfgs[name] = cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
         found[name] = [i for i, (_, w) in enumerate(wanted) if same_run(cfg, w)]
+    b4k, preset = cfgs["b4k"], cfgs["preset"]  # the same draws per transition as the preset in 1/4 the steps
+    assert (b4k.td3.batch_size, b4k.updates_per_epoch) == (4096, 256)
+    assert b4k.td3.batch_size * b4k.updates_per_epoch == preset.td3.batch_size * preset.updates_per_epoch
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
-                     "wide4k": []}
+                     "wide4k": [], "b4k": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])

@@ -5,8 +5,11 @@ number of environments, per method.
     python -m mjx_assist.studies.bench_train --robot jaco --method ppo-ppo ppo-lppo ppo-lppo-adv --num-envs 1024 4096
     python -m mjx_assist.studies.bench_train --method td3-td3 td3-ltd3-adv --preset fast   # the preset's envs
 
+    python -m mjx_assist.studies.bench_train --method td3-td3 --num-seeds 3 --batch-size 4096 --update-ratio 0.03125
+
 Each configuration is compiled, then timed alone: one warm-up call, then `--repeats` calls of `--epochs`
-epochs; the best call counts. Prints a markdown table and, with `--out`, JSON lines.
+epochs; the best call counts. Env steps/s count every seed's steps (`--num-seeds` vmapped in one run, as
+train.py's). Prints a markdown table and, with `--out`, JSON lines.
 
 Compiling several configurations at once in threads does not help (tracing holds the GIL). Separate
 processes sharing a persistent cache (JAX_COMPILATION_CACHE_DIR) do: run every configuration once in
@@ -30,16 +33,20 @@ from mjx_assist.training import make_trainer
 STARTS = ("staggered", "lockstep")
 
 
-def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax"):
-    run = {"log_every": epochs, "checkpoint_every": epochs}
+def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1, td3=None,
+            env=None):
+    """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
+    `env`: another env than the robot's (the tests' probe task)."""
+    run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds}
     if num_envs:
         run["num_envs"] = num_envs
     if starts:
         run["stagger_starts"] = starts == "staggered"
     if steps_per_env:
         run["steps_per_env"] = steps_per_env
-    cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot, impl=impl), **run)
-    trainer = make_trainer(cfg)
+    extra = {"td3": td3} if td3 and METHODS[method].off_policy else {}
+    cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot, impl=impl), **run, **extra)
+    trainer = make_trainer(cfg, env)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
     compiled = trainer.compiled_run(carry)
@@ -58,7 +65,7 @@ def measure(cfg, compiled, carry, epochs, repeats):
         lost = m.get("perf/physics_overflow")
         if lost is not None and bool(jnp.any(lost > 0)):  # other physics than the task's: not a figure
             raise RuntimeError(f"{cfg.env.impl} lost contacts or constraint rows: no measurement")
-    return epochs * cfg.steps_per_epoch / best, best / epochs
+    return epochs * cfg.steps_per_epoch * cfg.run.num_seeds / best, best / epochs  # env steps of all seeds
 
 
 def main(argv=None):
@@ -72,6 +79,9 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=2)
     p.add_argument("--starts", nargs="+", choices=STARTS, help="episode starts to measure; default: the preset's")
     p.add_argument("--impl", nargs="+", default=["jax"], choices=list(IMPLS), help="physics backends to time")
+    p.add_argument("--num-seeds", type=int, default=1, help="seeds vmapped in one run, as train.py --num-seeds")
+    p.add_argument("--batch-size", type=int, help="TD3 methods: transitions per update; default: the preset's")
+    p.add_argument("--update-ratio", type=float, help="TD3 methods: updates per transition; default: the preset's")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for flag, values, valid in (("robot", [args.robot], ROBOTS), ("method", args.method, METHODS),
@@ -79,24 +89,27 @@ def main(argv=None):
         for v in values:
             if v not in valid:
                 p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
-    if min(n or 1 for n in args.num_envs) < 1 or args.epochs < 1 or args.repeats < 1:
-        p.error("--num-envs, --epochs and --repeats must be at least 1")
+    if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
+        p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
+    td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio)) if v is not None}
     jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
-    print(f"| impl | method | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"| impl | method | seeds | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
+    print("|---|---|---|---|---|---|---|---|---|")
     for impl, method, n, starts in jobs:
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
-                                                  starts, impl)
+                                                  starts, impl, args.num_seeds, td3)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
-        print(f"| {impl} | {method} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
+        print(f"| {impl} | {method} | {cfg.run.num_seeds} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
               flush=True)
         if args.out:
             with open(args.out, "a") as f:
                 f.write(json.dumps({"robot": args.robot, "impl": impl, "method": method, "preset": args.preset, "num_envs": n,
-                                    "starts": starts, "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
+                                    "starts": starts, "num_seeds": cfg.run.num_seeds,
+                                    "batch_size": cfg.td3.batch_size if METHODS[method].off_policy else None,
+                                    "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
                                     "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
                                     "backend": jax.default_backend()}) + "\n")

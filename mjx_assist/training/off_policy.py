@@ -4,8 +4,8 @@ a fixed number of gradient updates per agent, all in one compiled function.
 Per epoch of B envs × T steps per seed: the agents act with exploration noise (uniform random actions
 while fewer than `td3.start_steps` env steps per seed are done, counted at the epoch's start); each
 agent's buffer takes the epoch's T·B transitions (the receiver's with their episode's z); then, once a
-buffer holds `td3.update_after` transitions, `cfg.updates_per_epoch` updates of `td3.batch_size` follow,
-the receiver's first, then the caregiver's (the order of the on-policy loop). The 200-step time limit is
+buffer holds `td3.update_after` transitions, `cfg.updates_per_epoch` updates of `td3.batch_size` follow for
+each agent, update i of both in one step of one scan (they are independent). The 200-step time limit is
 not a terminal: its transitions bootstrap (Spinning Up). The buffers live in the carry (`TrainCarry.extra`),
 so a resumed run continues with exactly the buffers it had.
 """
@@ -67,17 +67,16 @@ class OffPolicyTrainer(TrainerBase):
         terminal = traj["done"] & ~traj["time_limit"]
         seed_major = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), traj)  # [S, T, B, ...]
         flat = lambda x: x.reshape((x.shape[0], x.shape[1] * x.shape[2]) + x.shape[3:])  # [S, T·B, ...]
-        buffers, agents, metrics = {}, {}, {}
+        buffers, keys = {}, {"human": k_human, "robot": k_robot}
         first_update = carry.epoch * cfg.updates_per_epoch
-        for agent, key in (("human", k_human), ("robot", k_robot)):
+        for agent in AGENTS:
             z = seed_major["z"] if agent == "human" else jnp.zeros(seed_major["z"].shape[:3] + (0,))
             transitions = {"obs": seed_major["obs"][agent], "action": seed_major["action"][agent],
                            "reward": seed_major["reward"], "next_obs": seed_major["next_obs"][agent],
                            "terminal": jnp.swapaxes(terminal, 0, 1).astype(jnp.float32), "z": z}
             buffers[agent] = jax.vmap(replay.add)(carry.extra[agent], jax.tree.map(flat, transitions))
-            agents[agent], m = self._updates(self.learners[agent], carry.agents[agent], buffers[agent], key,
-                                             first_update)
-            metrics.update({f"train/{agent}/{k}": v for k, v in m.items()})
+        agents, per_agent = self._updates({a: carry.agents[a] for a in AGENTS}, buffers, keys, first_update)
+        metrics = {f"train/{agent}/{k}": v for agent, m in per_agent.items() for k, v in m.items()}
         agents, metrics, stopped = self._guard(carry, agents, metrics)
         states = self._pick_states(k_states, seed_major["obs"]["human"])
         rollout = rollout.replace(value_states=states, key=key_next)
@@ -86,22 +85,30 @@ class OffPolicyTrainer(TrainerBase):
         return TrainCarry(agents=agents, rollout=rollout, epoch=carry.epoch + 1, stopped=stopped,
                           extra=buffers), metrics
 
-    def _updates(self, learner, state, buffer, key, first):
-        """cfg.updates_per_epoch updates of every seed (state and buffer leaves [S, ...]), numbered from
-        `first`; none while the buffers hold fewer than td3.update_after transitions. Metrics [S]."""
+    def _updates(self, states, buffers, keys, first):
+        """cfg.updates_per_epoch updates of every agent and seed ({agent: state and buffer leaves [S, ...]}),
+        numbered from `first`; none while the buffers hold fewer than td3.update_after transitions. The
+        agents' updates are independent, so one scan makes update i of both in the same step: on a GPU,
+        where each small update costs a fixed launch latency, half the sequential steps of one scan per
+        agent, with the same results. Returns the states and {agent: metrics [S]}."""
         n, batch = self.cfg.updates_per_epoch, self.cfg.td3.batch_size
 
-        def one_seed(state, buffer, key, count):
-            k_batch, k_info, k_update = jax.random.split(key, 3)
-            return learner.update(state, replay.sample(buffer, k_batch, batch), replay.sample(buffer, k_info, batch),
-                                  k_update, count)
+        def one_seed(learner):
+            def update(state, buffer, key, count):
+                k_batch, k_info, k_update = jax.random.split(key, 3)
+                return learner.update(state, replay.sample(buffer, k_batch, batch),
+                                      replay.sample(buffer, k_info, batch), k_update, count)
+            return update
 
-        def body(state, i):
-            keys = jax.vmap(lambda k: jax.random.fold_in(k, i))(key)
-            return jax.vmap(one_seed, (0, 0, 0, None))(state, buffer, keys, first + i)
+        def body(states, i):
+            out = {}
+            for agent in AGENTS:
+                k = jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[agent])
+                out[agent] = jax.vmap(one_seed(self.learners[agent]), (0, 0, 0, None))(
+                    states[agent], buffers[agent], k, first + i)
+            return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
 
-        def run(state):
-            state, per_update = jax.lax.scan(body, state, jnp.arange(n))  # metrics [n, S]
+        def summary(per_update):  # metrics [n, S] -> [S]
             out = {k: v.mean(0) for k, v in per_update.items() if not k.endswith("_step")}
             for flag, names in _SOMETIMES.items():
                 if flag in per_update:
@@ -110,11 +117,16 @@ class OffPolicyTrainer(TrainerBase):
                         out[k] = per_update[k].sum(0) / jnp.maximum(steps, 1.0)
                     out[flag.replace("_step", "_steps")] = steps
             out["updates"] = jnp.full((self.num_seeds,), float(n))
-            return state, out
+            return out
 
-        def skip(state):
-            shapes = jax.eval_shape(run, state)[1]
-            return state, jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+        def run(states):
+            states, per_update = jax.lax.scan(body, states, jnp.arange(n))
+            return states, {a: summary(m) for a, m in per_update.items()}
 
-        ready = buffer.size[0] >= self.cfg.td3.update_after  # the same for every seed
-        return jax.lax.cond(ready, run, skip, state)
+        def skip(states):
+            shapes = jax.eval_shape(run, states)[1]
+            return states, jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+
+        # the same for every seed and agent (both buffers take every transition)
+        ready = buffers["human"].size[0] >= self.cfg.td3.update_after
+        return jax.lax.cond(ready, run, skip, states)
