@@ -24,7 +24,8 @@
 # the scene's); then the protocol on the four rows trained so far against the partners of 2026-12-21 (carry
 # pol-ratio8, pol-jaco-td3-ltd3-s0x3-2000000 and pol-jaco-td3-td3-s1000x5-2000000 in .whl/runs/), then
 # training steps/s alone on the GPU, 3 seeds each as the runs train: PPO-LPPO-adv and TD3-TD3 on JAX (the
-# issue's same-card comparison), TD3-TD3 on Warp, b4k on both.
+# issue's same-card comparison), TD3-TD3 on Warp, b4k on both. ARMS="ltd3adv b4k ppowarp" adds issue 22's
+# 3-seed PPO-LPPO-adv run on Warp (6 M) and eval.py of the protocol's JAX run of it on the same card.
 if [ "${JOB:-}" = ltd3adv ]; then
   R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
   rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode
@@ -34,9 +35,15 @@ if [ "${JOB:-}" = ltd3adv ]; then
       python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
         --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
     done ) &
-  ARMS=${ARMS:-ltd3adv b4k} AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  ARMS=${ARMS:-ltd3adv b4k}
+  ARMS=$ARMS AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   wait  # the soaks
   METHODS="ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv" BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  case " $ARMS " in *" ppowarp "*)  # the Warp arm's JAX counterpart, by eval.py on the same card
+    (cd /tmp/code && PYTHONPATH=/tmp/site:/tmp/code XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python eval.py \
+       --checkpoint /tmp/runs/jaco-ppo-lppo-adv-s0x3-6000000 --episodes 10 --json $R/eval_ppo_jax.json \
+       > $R/eval_ppo_jax.log 2>&1; log "eval ppo-lppo-adv jax rc=$?") ;;
+  esac
   (cd /tmp/wcode 2>/dev/null || { rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode && cd /tmp/wcode; }
    export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
    B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --out $R/bench_train.jsonl"

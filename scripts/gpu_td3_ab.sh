@@ -3,7 +3,8 @@
 # 2 M steps, the arms side by side on one GPU, each then evaluated as the paper does (eval.py: 10 deterministic
 # episodes per seed). Copy to .whl/ with the wheelhouse and gpu_ab.sh, and start with
 #   bash .whl/gpu_lease.sh start .whl/gpu_td3_ab.sh 540   (then: bash /tmp/whl/gpu_lease.sh wait 540, back to back)
-# ARMS picks the arms (names below; default: the preset, half its updates and TD3-LTD3; the others on request). Each arm's metrics.csv,
+# ARMS picks the arms (names below; default: the preset, half its updates and TD3-LTD3; the others on request;
+# ppowarp, a PPO arm on MuJoCo Warp, needs calls 2 and 3 to carry warp-lang's parts). Each arm's metrics.csv,
 # config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies
 # (pol-<arm>.tgz). The preset, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
 # (the same configs): carried in .whl/runs/, gpu_protocol_jaco.sh (METHODS=...) finds them done.
@@ -28,11 +29,15 @@ declare -A FLAGS=(
                                                             # same ~128 draws per transition in 256 steps, not 1 024
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
+  [ppowarp]="$J --method ppo-lppo-adv --impl warp"            # issue 22: PPO-LPPO-adv (6 M) on MuJoCo Warp,
+                                                            # against the protocol's JAX run of it
 )
 ARMS=${ARMS:-preset ratio16 ltd3}
 # EXTRA: flags added to every arm (a CPU smoke run: EXTRA="--total-steps 64 --num-envs 2 ..." ARMS=tau05)
 args=(); for a in $ARMS; do args+=("$a" "${FLAGS[$a]} ${EXTRA:-}"); done
 log "arms: $ARMS"
+# an arm on MuJoCo Warp needs warp-lang, carried in two parts by calls 2 and 3 (gpu_warp.sh waits for them)
+case " ${args[*]} " in *" --impl warp "*) . /tmp/whl/gpu_warp.sh; export PYTHONPATH=/tmp/site-warp:$PYTHONPATH ;; esac
 T0=$SECONDS
 ( while [ ! -f $R/TRAINED ]; do sleep 60; for a in $ARMS; do
     log "$a: $(tail -c 300 /tmp/logs/$a/train.log 2>/dev/null | tr '\r' '\n' | tail -n 1)"; done; done ) &

@@ -592,7 +592,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     text = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
-    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "ltd3", "ltd3adv"}
+    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "ltd3", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -604,8 +604,16 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     b4k, preset = cfgs["b4k"], cfgs["preset"]  # the same draws per transition as the preset in 1/4 the steps
     assert (b4k.td3.batch_size, b4k.updates_per_epoch) == (4096, 256)
     assert b4k.td3.batch_size * b4k.updates_per_epoch == preset.td3.batch_size * preset.updates_per_epoch
+    # ppowarp is the protocol's PPO-LPPO-adv run but for the physics backend (its Warp-vs-JAX comparison)
+    import dataclasses
+
+    _, ppo_spec, ppo_base, _ = cli.parse(["--robots", "jaco", "--methods", "ppo-lppo-adv", "--seeds", "3",
+                                          "--run-root", str(tmp_path)])
+    warp = cfgs["ppowarp"]
+    as_jax = dataclasses.replace(warp, env=dataclasses.replace(warp.env, impl="jax"))
+    assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
-                     "wide4k": [], "b4k": []}
+                     "wide4k": [], "b4k": [], "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])
