@@ -88,9 +88,9 @@ class OffPolicyTrainer(TrainerBase):
     def _updates(self, states, buffers, keys, first):
         """cfg.updates_per_epoch updates of every agent and seed ({agent: state and buffer leaves [S, ...]}),
         numbered from `first`; none while the buffers hold fewer than td3.update_after transitions. The
-        agents' updates are independent, so one scan makes update i of both in the same step: on a GPU,
-        where each small update costs a fixed launch latency, half the sequential steps of one scan per
-        agent, with the same results. Returns the states and {agent: metrics [S]}."""
+        agents' updates are independent, so one scan makes update i of both in the same step: half the
+        sequential steps of a scan per agent, with the same results, for a GPU where small updates are
+        launch-bound (docs/benchmarks.md; not yet timed). Returns the states and {agent: metrics [S]}."""
         n, batch = self.cfg.updates_per_epoch, self.cfg.td3.batch_size
 
         def one_seed(learner):
