@@ -12,7 +12,7 @@ from conftest import BATCH
 
 from mjx_assist.envs import EPISODE_STEPS
 from mjx_assist.envs.feeding import EATEN, SPILLED
-from mjx_assist.studies.soak import faults, name_pairs
+from mjx_assist.studies.soak import deep_pairs, faults, name_pairs
 
 
 def random_episode(c, seed):
@@ -61,7 +61,7 @@ def test_planted_faults_are_counted(jaco):
     assert f["max_penetration"][0] == pytest.approx(0.05)
     # the deep contact is named by its geom pair, counted once over the batch
     mj = env.mj_model["male"]
-    pairs = np.asarray(jax.device_get(env.physics.deep_pairs(d, 0.01, mj.ngeom)))
+    pairs = np.asarray(jax.device_get(deep_pairs(env, d, 0.01)))
     g1, g2 = (int(g) for g in contact.geom[0, 0])
     assert pairs.sum() == 1 and pairs[g1, g2] == 1
     named = name_pairs(mj, pairs)

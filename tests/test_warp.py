@@ -258,8 +258,7 @@ def test_soak_reads_the_shared_contact_buffer_per_env(pair, tmp_path):
     f = jax.device_get(soak.faults(cw.env, planted))
     assert f["penetrating"].tolist() == [0, 1]
     assert f["max_penetration"][1] == pytest.approx(0.05) and f["max_penetration"][0] == clean["max_penetration"][0]
-    ngeom = cw.env.mj_model["male"].ngeom
-    pairs = np.asarray(jax.device_get(cw.env.physics.deep_pairs(planted.data, 0.01, ngeom)))
+    pairs = np.asarray(jax.device_get(soak.deep_pairs(cw.env, planted.data, 0.01)))
     g1, g2 = (int(g) for g in i.contact__geom[int(np.flatnonzero(world == 1)[0])])
     assert pairs.sum() == 1 and pairs[g1, g2] == 1  # the planted slot's pair; the dead slot none
     out = tmp_path / "soak.jsonl"

@@ -12,7 +12,6 @@ contacts Warp's collider makes for each pair, times `worlds`, the most environme
 
 from __future__ import annotations
 
-import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
@@ -71,19 +70,13 @@ class JaxPhysics:
         # MJX-JAX has a static slot for every contact the scene can make: nothing can be lost
         return jnp.zeros((), bool)
 
-    def penetration(self, d, bound: float):
-        """Per env of a batched Data: (contacts deeper than `bound` metres, the deepest one, ≥ 0); [B] each."""
-        dist = d._impl.contact.dist  # [B, slots]; pairs apart have positive distances
-        depth = jnp.maximum(-jnp.min(dist, axis=1), 0.0) if dist.shape[-1] else jnp.zeros(dist.shape[0])
-        return jnp.sum(dist < -bound, axis=1), depth
-
-    def deep_pairs(self, d, bound: float, ngeom: int):
-        """[ngeom, ngeom] counts, over the whole batch, of contacts deeper than `bound` by (geom 1, geom 2):
-        which bodies a fault involves."""
+    def contact_slots(self, d):
+        """Every contact slot of a batched Data, flat over the batch: (distance, geom pair [N, 2], env, live);
+        pairs apart have positive distances. Here each env has a static slot per candidate contact."""
         con = d._impl.contact
-        g = con.geom.reshape(-1, 2)
-        deep = (con.dist.reshape(-1) < -bound).astype(jnp.int32)
-        return jnp.zeros((ngeom, ngeom), jnp.int32).at[g[:, 0], g[:, 1]].add(deep)
+        batch, slots = con.dist.shape
+        world = jnp.broadcast_to(jnp.arange(batch)[:, None], (batch, slots)).reshape(-1)
+        return con.dist.reshape(-1), con.geom.reshape(-1, 2), world, jnp.ones(batch * slots, bool)
 
 
 class WarpPhysics:
@@ -128,24 +121,12 @@ class WarpPhysics:
         return ((i.nacon[0] > self.naconmax) | (i.ncollision[0] > self.naconmax) | (i.nefc > self.njmax)
                 | ((i.overflow & self._lost) != 0))
 
-    def penetration(self, d, bound: float):
+    def contact_slots(self, d):
         """As JaxPhysics's, from the buffer all envs share: its first nacon slots are live, each tagged with
         its env (worldid)."""
         i = d._impl
-        batch = d.qpos.shape[0]
         live = jnp.arange(self.naconmax) < i.nacon[0]
-        world = jnp.where(live, i.contact__worldid, batch)  # dead slots go to an extra segment, dropped
-        deep = live & (i.contact__dist < -bound)
-        count = jax.ops.segment_sum(deep.astype(jnp.int32), world, num_segments=batch + 1)[:batch]
-        depth = jax.ops.segment_max(jnp.where(live, -i.contact__dist, 0.0), world, num_segments=batch + 1)[:batch]
-        return count, jnp.maximum(depth, 0.0)  # an env without contacts: segment_max's -inf
-
-    def deep_pairs(self, d, bound: float, ngeom: int):
-        """As JaxPhysics's, over the shared buffer's live slots."""
-        i = d._impl
-        deep = ((jnp.arange(self.naconmax) < i.nacon[0]) & (i.contact__dist < -bound)).astype(jnp.int32)
-        g = jnp.clip(i.contact__geom, 0, ngeom - 1)
-        return jnp.zeros((ngeom, ngeom), jnp.int32).at[g[:, 0], g[:, 1]].add(deep)
+        return i.contact__dist, i.contact__geom, i.contact__worldid, live
 
 
 def _warn_only(model, flags: int):

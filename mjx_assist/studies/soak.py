@@ -42,8 +42,28 @@ def faults(env, state, penetration: float = 0.01) -> dict:
     # only particles in play count: eaten ones are moved 1 km away (as upstream), and spilled ones fall
     # through the floor, with which food does not collide here (docs/fidelity.md)
     outside = jnp.sum(away & (state.info["food_status"] == IN_PLAY), axis=1)
-    deep, depth = env.physics.penetration(d, penetration)
+    deep, depth = penetrations(env, d, penetration)
     return {"nonfinite": nonfinite, "outside": outside, "penetrating": deep, "max_penetration": depth}
+
+
+def penetrations(env, d, bound: float):
+    """Per env of a batched Data: (contacts deeper than `bound` metres, the deepest one, ≥ 0); [B] each."""
+    dist, _, world, live = env.physics.contact_slots(d)
+    batch = d.qpos.shape[0]
+    world = jnp.where(live, world, batch)  # dead slots go to an extra segment, dropped
+    deep = live & (dist < -bound)
+    count = jax.ops.segment_sum(deep.astype(jnp.int32), world, num_segments=batch + 1)[:batch]
+    depth = jax.ops.segment_max(jnp.where(live, -dist, 0.0), world, num_segments=batch + 1)[:batch]
+    return count, jnp.maximum(depth, 0.0)  # an env without contacts: segment_max's -inf
+
+
+def deep_pairs(env, d, bound: float):
+    """[ngeom, ngeom] counts, over the whole batch, of contacts deeper than `bound` by (geom 1, geom 2):
+    which bodies a fault involves."""
+    dist, geom, _, live = env.physics.contact_slots(d)
+    ngeom = env.mj_model["male"].ngeom
+    g = jnp.clip(geom, 0, ngeom - 1)
+    return jnp.zeros((ngeom, ngeom), jnp.int32).at[g[:, 0], g[:, 1]].add((live & (dist < -bound)).astype(jnp.int32))
 
 
 def make_soak(env, batch: int, chunk: int, penetration: float):
@@ -61,7 +81,7 @@ def make_soak(env, batch: int, chunk: int, penetration: float):
         f = faults(env, state, penetration)
         totals = {k: totals[k] + jnp.sum(f[k]) for k in ("nonfinite", "outside", "penetrating")} | {
             "max_penetration": jnp.maximum(totals["max_penetration"], jnp.max(f["max_penetration"])),
-            "deep_pairs": totals["deep_pairs"] + env.physics.deep_pairs(state.data, penetration, ngeom)}
+            "deep_pairs": totals["deep_pairs"] + deep_pairs(env, state.data, penetration)}
         return (state, totals), None
 
     @jax.jit
