@@ -26,9 +26,10 @@
 # training steps/s alone on the GPU, 3 seeds each as the runs train: PPO-LPPO-adv and TD3-TD3 on JAX (the
 # issue's same-card comparison), TD3-TD3 on Warp, b4k on both. ARMS="ltd3adv b4k ppowarp" adds issue 22's
 # 3-seed PPO-LPPO-adv run on Warp (6 M) and eval.py of the protocol's JAX run of it on the same card.
+R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
+# the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
+case "${JOB:-}" in ltd3adv|td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
 if [ "${JOB:-}" = ltd3adv ]; then
-  R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
-  rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode
   ( . /tmp/whl/gpu_warp.sh; cd /tmp/scode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/scode PYTHONUNBUFFERED=1 \
       XLA_PYTHON_CLIENT_MEM_FRACTION=0.1
     for impl in warp jax; do
@@ -55,8 +56,6 @@ if [ "${JOB:-}" = ltd3adv ]; then
   exit 0
 fi
 if [ "${JOB:-}" = td3rows ]; then
-  R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
-  rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode
   ( . /tmp/whl/gpu_warp.sh; cd /tmp/scode && PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/scode PYTHONUNBUFFERED=1 \
       XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 python -m mjx_assist.studies.soak --impl warp --robot all \
       --steps 10000000 --batch 8192 --out $R/soak_warp.jsonl > $R/soak.log 2>&1; log "soak warp rc=$?" ) &
