@@ -168,8 +168,9 @@ def learned(tmp_path_factory):
 def test_td3_on_the_probe_task_approaches_its_optimum(learned):
     cfg, out = learned
     trainer = make_trainer(cfg, ProbeEnv())
-    like = {a: s.params for a, s in trainer.init(0).agents.items()}
+    like = trainer.policies(trainer.init(0).agents)
     params, _ = Checkpoints(cfg.run.run_dir).restore_policies(like)  # what eval.py reads
+    assert set(params["robot"]) == {"pi"}  # the actor only: the critics stay in the full checkpoints
     obs = jnp.stack([jnp.array([t / 10, 0.0, 0.0]) for t in range(10)])
     for s in range(cfg.run.num_seeds):
         p = jax.tree.map(lambda x, s=s: x[s], params)

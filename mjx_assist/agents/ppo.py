@@ -97,6 +97,11 @@ class Learner:
             params["q"] = self.q_net.init(key_q, jnp.zeros((1, self.obs_dim + self.action_dim)))
         return AgentState(params, {k: self.opt[k].init(p) for k, p in params.items()})
 
+    @staticmethod
+    def policy_params(params):
+        """What a policies-only checkpoint keeps: everything (the value net and posterior are small)."""
+        return params
+
     def distribution(self, params, obs, z):
         return self.pi_net.apply(params["pi"], _inputs(obs, z))
 

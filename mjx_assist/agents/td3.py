@@ -73,6 +73,13 @@ class TD3Learner:
             opt["info"] = self.opt["info"].init(self._info_part(params))
         return TD3State(params=params, target={"pi": params["pi"], "q": params["q"]}, opt=opt)
 
+    @staticmethod
+    def policy_params(params):
+        """What a policies-only checkpoint keeps: the actor, which acting and evaluation read, and LTD3's
+        posterior (which reads styles off behaviour). The twin critics, half or more of the parameters, live in
+        the full checkpoints only; without them a 5-seed run's policies are small enough to keep in git."""
+        return {k: v for k, v in params.items() if k in ("pi", "info")}
+
     def mean_action(self, params, obs, z):
         return self.pi_net.apply(params["pi"], obs, z)
 

@@ -45,7 +45,8 @@ class LoadedRun:
 
     def _init_policies(self):
         keys = jax.random.split(jax.random.PRNGKey(0), self.cfg.run.num_seeds)
-        return {a: jax.vmap(lrn.init)(keys).params for a, lrn in self.learners.items()}
+        # what the policies-only checkpoints hold (`policy_params`: a TD3 method's actors, not its critics)
+        return {a: lrn.policy_params(jax.vmap(lrn.init)(keys).params) for a, lrn in self.learners.items()}
 
     @property
     def num_seeds(self):

@@ -48,14 +48,14 @@ def main(argv=None):
                                 size=np.full_like(b.size, b.capacity))
                    for a, b in carry.extra.items()}
         carry = carry.replace(extra=buffers)
-    parts = {"policies": {a: s.params for a, s in carry.agents.items()},
+    parts = {"policies": trainer.policies(carry.agents),
              "agents (params, targets, Adam)": carry.agents, "envs and rollout": carry.rollout,
              "replay buffers": carry.extra}
     out = {k: nbytes(v) for k, v in parts.items()}
     with tempfile.TemporaryDirectory() as d:
         store = Checkpoints(d)
-        store.save(1, carry, cfg, full=False)
-        store.save(2, carry, cfg, full=True)
+        store.save(1, carry, cfg, full=False, policies=trainer.policies(carry.agents))
+        store.save(2, carry, cfg, full=True, policies=trainer.policies(carry.agents))
         store.close()
         out["disk: policies-only checkpoint"] = disk(store.path(1))
         out["disk: full checkpoint"] = disk(store.path(2))

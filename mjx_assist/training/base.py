@@ -102,6 +102,11 @@ class TrainerBase:
             self._compiled = self.run.lower(carry, np.int32(1)).compile()
         return self._compiled
 
+    def policies(self, agents: dict) -> dict:
+        """Each agent's parameters that a policies-only checkpoint keeps (`policy_params` of its learner),
+        from a carry's agents or from a template of them."""
+        return {a: self.learners[a].policy_params(s.params) for a, s in agents.items()}
+
     # ------------------------------------------------------------------------------------------------ init
     def init(self, seed) -> TrainCarry:
         if self.mesh is not None:  # one sharded program: its inputs are the same on every host

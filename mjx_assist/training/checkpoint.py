@@ -1,5 +1,5 @@
-"""Checkpoints with orbax under RUN_DIR/checkpoints/<epoch>: every one holds the policies (for evaluation) and
-the config (`meta`); a full one also holds the whole training carry (both agents' parameters and optimiser
+"""Checkpoints with orbax under RUN_DIR/checkpoints/<epoch>: every one holds the policies (the parameters that
+act, what evaluation reads: all of a PPO method's, a TD3 method's actors) and the config (`meta`); a full one also holds the whole training carry (both agents' parameters and optimiser
 states, env states, latents, keys, the TD3 methods' replay buffers), which a resume needs. A policies-only
 checkpoint is small (MBs); a full one of a TD3 method is dominated by its buffers (GBs at 5 seeds), so the
 driver writes the state only at the epochs cfg.is_full_checkpoint picks.
@@ -74,10 +74,12 @@ class Checkpoints:
         """Epochs of the complete full checkpoints (those a run can resume from), oldest first."""
         return [s for s in self.steps() if self.is_full(s)]
 
-    def save(self, epoch: int, carry, cfg: TrainConfig, full: bool = True):
+    def save(self, epoch: int, carry, cfg: TrainConfig, full: bool = True, policies=None):
         """The policies and meta of `carry` at `epoch`, and with `full` the whole carry; then the checkpoints
-        beyond `keep` are deleted, except the newest full one."""
-        policies = {agent: state.params for agent, state in carry.agents.items()}
+        beyond `keep` are deleted, except the newest full one. policies: what the policies item holds
+        (the trainer's `policies(carry.agents)`: a TD3 method keeps its actors only); None: every parameter."""
+        if policies is None:
+            policies = {agent: state.params for agent, state in carry.agents.items()}
         meta = {"epoch": int(epoch), "env_steps": int(epoch) * cfg.steps_per_epoch, "full": bool(full),
                 "config": json.loads(cfg.to_json())}
         items = {"carry": ocp.args.StandardSave(_nonempty(carry))} if full else {}
@@ -120,7 +122,7 @@ class Checkpoints:
                          meta=ocp.args.JsonRestore())
         return _fill(like_policies, out["policies"]), out["meta"]
 
-    def restore_readable(self, like_carry, log=None):
+    def restore_readable(self, like_carry, log=None, like_policies=None):
         """(carry, epoch) of the newest full checkpoint whose every item (carry, policies, meta) reads, for
         resuming.
 
@@ -129,8 +131,10 @@ class Checkpoints:
         callable (None: silent, as on the processes of a multi-host run other than 0). The policies-only
         checkpoints after the epoch resumed from are deleted: the resumed run writes them again, the same
         (it continues exactly), and orbax writes no epoch before its latest. If none reads, a one-line
-        CheckpointError lists them and nothing is moved."""
-        like_policies = {agent: state.params for agent, state in like_carry.agents.items()}
+        CheckpointError lists them and nothing is moved. like_policies: the policies item's template, as
+        `save` was given it (None: every parameter)."""
+        if like_policies is None:
+            like_policies = {agent: state.params for agent, state in like_carry.agents.items()}
         failed = []
         for step in reversed(self.full_steps()):
             try:

@@ -88,7 +88,8 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
         trainer = _trainer_for(cfg, env)
         carry = trainer.init(cfg.run.seed)
         if resume:  # from the newest checkpoint that reads; newer, unreadable ones are set aside and named
-            carry = store.restore_readable(carry, log=run_log.note if primary else None)[0]
+            carry = store.restore_readable(carry, log=run_log.note if primary else None,
+                                           like_policies=trainer.policies(carry.agents))[0]
             carry = jax.device_put(carry, trainer.shardings)
         elif primary:
             ckpt_lib.write_config(run_dir, cfg)
@@ -131,7 +132,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             epoch += n
             last.update({"perf/sps": sps, "perf/compile_s": compile_s, "train/stopped_seeds": stopped.tolist()})
             if epoch % cfg.run.checkpoint_every == 0 or epoch == cfg.num_epochs:
-                store.save(epoch, carry, cfg, full=cfg.is_full_checkpoint(epoch))
+                store.save(epoch, carry, cfg, full=cfg.is_full_checkpoint(epoch), policies=trainer.policies(carry.agents))
             if progress_fn is not None and primary:
                 progress_fn(epoch * steps_per_epoch, last)
         if log is not None:
