@@ -26,6 +26,12 @@
 # training steps/s alone on the GPU, 3 seeds each as the runs train: PPO-LPPO-adv and TD3-TD3 on JAX (the
 # issue's same-card comparison), TD3-TD3 on Warp, b4k on both. ARMS="ltd3adv b4k ppowarp" adds issue 22's
 # 3-seed PPO-LPPO-adv run on Warp (6 M) and eval.py of the protocol's JAX run of it on the same card.
+# JOB=advrow: the lease after the policies of 2026-12-21 were lost with their machine (TD3 policies now fit
+# in git: the actor and posterior only). TD3-LTD3-adv (issue 23's last row, 6 M, 3 seeds) and five new TD3-TD3
+# partners trained side by side (the protocol's runs); when the partners are done, issue 22's ppowarp arm
+# (PPO-LPPO-adv, 3 seeds, 6 M, MuJoCo Warp) takes their place on the GPU; then the protocol on PPO-LPPO-adv
+# (committed policies) and TD3-LTD3-adv against the partners, eval.py on the new row, on the Warp arm and on
+# the JAX run of PPO-LPPO-adv (the Warp arm's same-card counterpart), then TD3's training speed alone.
 R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
 case "${JOB:-}" in ltd3adv|td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
@@ -52,6 +58,31 @@ if [ "${JOB:-}" = ltd3adv ]; then
    $B --method td3-td3 --impl warp --epochs 2 > $R/bench_train_warp.log 2>&1; log "bench_train td3 warp rc=$?"
    $B --method td3-td3 --impl warp jax --epochs 2 --batch-size 4096 --update-ratio 0.03125 \
      > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?")
+  touch $R/DONE
+  exit 0
+fi
+if [ "${JOB:-}" = advrow ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  ( for i in $(seq 720); do grep -q "run 2 rc=" $R/queue.log 2>/dev/null && break; sleep 5; done
+    . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 \
+      XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
+    A=$R/ab/ppowarp; mkdir -p $A; log "ppowarp starts"
+    python train.py --robot jaco --num-seeds 3 --method ppo-lppo-adv --impl warp --run-dir /tmp/runs/ppowarp \
+      > $A/train.log 2>&1; log "ppowarp rc=$?"
+    cp /tmp/runs/ppowarp/metrics.csv /tmp/runs/ppowarp/config.json $A/
+    python eval.py --checkpoint /tmp/runs/ppowarp --episodes 10 --json $A/eval.json > $A/eval.log 2>&1
+    log "eval ppowarp rc=$?" ) &
+  METHODS="ppo-lppo-adv td3-ltd3-adv" BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
+  for run in jaco-td3-ltd3-adv-s0x3-6000000 jaco-ppo-lppo-adv-s0x3-6000000; do
+    mkdir -p $R/runs/$run
+    python eval.py --checkpoint /tmp/runs/$run --episodes 10 --json $R/runs/$run/eval.json > $R/eval_$run.log 2>&1
+    log "eval $run rc=$?"
+  done
+  wait  # the Warp arm
+  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
+  $B --method td3-td3 td3-ltd3-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3 rc=$?"
+  $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
   touch $R/DONE
   exit 0
 fi
