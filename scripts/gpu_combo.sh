@@ -81,8 +81,9 @@ if [ "${JOB:-}" = advrow ]; then
   done
   wait  # the Warp arm
   B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
-  $B --method td3-td3 td3-ltd3-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3 rc=$?"
+  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
   $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
+  $B --method td3-ltd3-adv > $R/bench_train_ltd3adv.log 2>&1; log "bench_train td3-ltd3-adv rc=$?"
   touch $R/DONE
   exit 0
 fi
