@@ -26,6 +26,8 @@
 # training steps/s alone on the GPU, 3 seeds each as the runs train: PPO-LPPO-adv and TD3-TD3 on JAX (the
 # issue's same-card comparison), TD3-TD3 on Warp, b4k on both. ARMS="ltd3adv b4k ppowarp" adds issue 22's
 # 3-seed PPO-LPPO-adv run on Warp (6 M) and eval.py of the protocol's JAX run of it on the same card.
+# JOB=advonly: a short lease's share of advrow: TD3-LTD3-adv alone (the ltd3adv arm of gpu_td3_ab.sh, its
+# eval.py), then the Warp arm (NO_PPOWARP=1: not), then TD3's and PPO's training speed alone.
 # JOB=advrow: the lease after the policies of 2026-12-21 were lost with their machine (TD3 policies now fit
 # in git: the actor and posterior only). TD3-LTD3-adv (issue 23's last row, 6 M, 3 seeds) and five new TD3-TD3
 # partners trained side by side (the protocol's runs); when the partners are done, issue 22's ppowarp arm
@@ -61,17 +63,20 @@ if [ "${JOB:-}" = ltd3adv ]; then
   touch $R/DONE
   exit 0
 fi
+if [ "${JOB:-}" = advonly ]; then
+  ARMS=ltd3adv AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
+  [ -n "${NO_PPOWARP:-}" ] || PPOWARP_MEM=0.5 bash /tmp/whl/gpu_ppowarp.sh
+  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
+  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
+  $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
+  touch $R/DONE
+  exit 0
+fi
 if [ "${JOB:-}" = advrow ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   ( for i in $(seq 720); do grep -q "run 2 rc=" $R/queue.log 2>/dev/null && break; sleep 5; done
-    . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 \
-      XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
-    A=$R/ab/ppowarp; mkdir -p $A; log "ppowarp starts"
-    python train.py --robot jaco --num-seeds 3 --method ppo-lppo-adv --impl warp --run-dir /tmp/runs/ppowarp \
-      > $A/train.log 2>&1; log "ppowarp rc=$?"
-    cp /tmp/runs/ppowarp/metrics.csv /tmp/runs/ppowarp/config.json $A/
-    python eval.py --checkpoint /tmp/runs/ppowarp --episodes 10 --json $A/eval.json > $A/eval.log 2>&1
-    log "eval ppowarp rc=$?" ) &
+    bash /tmp/whl/gpu_ppowarp.sh ) &
   METHODS="ppo-lppo-adv td3-ltd3-adv" BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
   cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
   for run in jaco-td3-ltd3-adv-s0x3-6000000 jaco-ppo-lppo-adv-s0x3-6000000; do
