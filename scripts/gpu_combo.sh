@@ -75,11 +75,15 @@ if [ "${JOB:-}" = advonly ]; then
 fi
 if [ "${JOB:-}" = advrow ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  ( for i in $(seq 720); do grep -q "run 2 rc=" $R/queue.log 2>/dev/null && break; sleep 5; done
+  # METHODS="ppo-lppo-adv": the partners alone (the last run of the plan), the Warp arm beside them at once
+  METHODS=${METHODS:-ppo-lppo-adv td3-ltd3-adv}; last=$(echo $METHODS | wc -w)
+  [ "$last" = 1 ] || wait_for="run $last rc="
+  ( for i in $(seq 720); do [ -z "${wait_for:-}" ] || grep -q "$wait_for" $R/queue.log 2>/dev/null && break; sleep 5; done
     bash /tmp/whl/gpu_ppowarp.sh ) &
-  METHODS="ppo-lppo-adv td3-ltd3-adv" BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  METHODS=$METHODS BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
   cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
   for run in jaco-td3-ltd3-adv-s0x3-6000000 jaco-ppo-lppo-adv-s0x3-6000000; do
+    [ -d /tmp/runs/$run ] || continue
     mkdir -p $R/runs/$run
     python eval.py --checkpoint /tmp/runs/$run --episodes 10 --json $R/runs/$run/eval.json > $R/eval_$run.log 2>&1
     log "eval $run rc=$?"
