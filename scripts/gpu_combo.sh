@@ -79,7 +79,7 @@ if [ "${JOB:-}" = advrow ]; then
   METHODS=${METHODS:-ppo-lppo-adv td3-ltd3-adv}; last=$(echo $METHODS | wc -w)
   [ "$last" = 1 ] || wait_for="run $last rc="
   ( for i in $(seq 720); do [ -z "${wait_for:-}" ] || grep -q "$wait_for" $R/queue.log 2>/dev/null && break; sleep 5; done
-    bash /tmp/whl/gpu_ppowarp.sh ) &
+    [ -n "${NO_PPOWARP:-}" ] || bash /tmp/whl/gpu_ppowarp.sh ) &
   METHODS=$METHODS BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
   cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
   for run in jaco-td3-ltd3-adv-s0x3-6000000 jaco-ppo-lppo-adv-s0x3-6000000; do
