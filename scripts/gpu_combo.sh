@@ -26,6 +26,7 @@
 # training steps/s alone on the GPU, 3 seeds each as the runs train: PPO-LPPO-adv and TD3-TD3 on JAX (the
 # issue's same-card comparison), TD3-TD3 on Warp, b4k on both. ARMS="ltd3adv b4k ppowarp" adds issue 22's
 # 3-seed PPO-LPPO-adv run on Warp (6 M) and eval.py of the protocol's JAX run of it on the same card.
+# JOB=benchonly: training speed alone: TD3-TD3 and PPO-LPPO-adv at 3 seeds on JAX, then TD3-TD3's b4k setting.
 # JOB=warponly: the shortest lease: the Warp arm alone (train, eval.py), then TD3's and PPO's training speed.
 # JOB=advonly: a short lease's share of advrow: TD3-LTD3-adv alone (the ltd3adv arm of gpu_td3_ab.sh, its
 # eval.py), then the Warp arm (NO_PPOWARP=1: not), then TD3's and PPO's training speed alone.
@@ -61,6 +62,16 @@ if [ "${JOB:-}" = ltd3adv ]; then
    $B --method td3-td3 --impl warp --epochs 2 > $R/bench_train_warp.log 2>&1; log "bench_train td3 warp rc=$?"
    $B --method td3-td3 --impl warp jax --epochs 2 --batch-size 4096 --update-ratio 0.03125 \
      > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?")
+  touch $R/DONE
+  exit 0
+fi
+if [ "${JOB:-}" = benchonly ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
+  $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
   touch $R/DONE
   exit 0
 fi
