@@ -18,14 +18,6 @@
 # shared with the training, is no claim); then the Warp-vs-JAX env benchmark of Jaco (up to 65 536 envs),
 # training steps/s (PPO-LPPO-adv on both backends, the new TD3 preset on JAX) and the other robots' env
 # benchmark at 16 384 envs.
-# JOB=ltd3adv: issue 23's last row and speed. TD3-LTD3-adv (6 M, 3 seeds) and the b4k arm (TD3-TD3 with 4x the
-# batch in 1/4 of the updates: the preset's wall-time candidate) trained side by side (gpu_td3_ab.sh), and
-# beside them Baxter's 10^7-step soak on both backends (which geom pairs its deep contacts are; is it Warp's or
-# the scene's); then the protocol on the four rows trained so far against the partners of 2026-12-21 (carry
-# pol-ratio8, pol-jaco-td3-ltd3-s0x3-2000000 and pol-jaco-td3-td3-s1000x5-2000000 in .whl/runs/), then
-# training steps/s alone on the GPU, 3 seeds each as the runs train: PPO-LPPO-adv and TD3-TD3 on JAX (the
-# issue's same-card comparison), TD3-TD3 on Warp, b4k on both. ARMS="ltd3adv b4k ppowarp" adds issue 22's
-# 3-seed PPO-LPPO-adv run on Warp (6 M) and eval.py of the protocol's JAX run of it on the same card.
 # JOB=benchonly: training speed alone: TD3-TD3 and PPO-LPPO-adv at 3 seeds on JAX, then TD3-TD3's b4k setting.
 # JOB=warponly: the shortest lease: the Warp arm alone (train, eval.py), then TD3's and PPO's training speed.
 # JOB=advonly: a short lease's share of advrow: TD3-LTD3-adv alone (the ltd3adv arm of gpu_td3_ab.sh, its
@@ -35,36 +27,11 @@
 # partners trained side by side (the protocol's runs); when the partners are done, issue 22's ppowarp arm
 # (PPO-LPPO-adv, 3 seeds, 6 M, MuJoCo Warp) takes their place on the GPU; then the protocol on PPO-LPPO-adv
 # (committed policies) and TD3-LTD3-adv against the partners, eval.py on the new row, on the Warp arm and on
-# the JAX run of PPO-LPPO-adv (the Warp arm's same-card counterpart), then TD3's training speed alone.
+# the JAX run of PPO-LPPO-adv (the Warp arm's same-card counterpart), then TD3's training speed alone, then
+# Baxter's 10^7-step soak on both backends.
 R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
-case "${JOB:-}" in ltd3adv|td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
-if [ "${JOB:-}" = ltd3adv ]; then
-  ( . /tmp/whl/gpu_warp.sh; cd /tmp/scode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/scode PYTHONUNBUFFERED=1 \
-      XLA_PYTHON_CLIENT_MEM_FRACTION=0.1
-    for impl in warp jax; do
-      python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
-        --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
-    done ) &
-  ARMS=${ARMS:-ltd3adv b4k}
-  ARMS=$ARMS AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  wait  # the soaks
-  METHODS="ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv" BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
-  case " $ARMS " in *" ppowarp "*)  # the Warp arm's JAX counterpart, by eval.py on the same card
-    (cd /tmp/code && PYTHONPATH=/tmp/site:/tmp/code XLA_PYTHON_CLIENT_MEM_FRACTION=0.75 python eval.py \
-       --checkpoint /tmp/runs/jaco-ppo-lppo-adv-s0x3-6000000 --episodes 10 --json $R/eval_ppo_jax.json \
-       > $R/eval_ppo_jax.log 2>&1; log "eval ppo-lppo-adv jax rc=$?") ;;
-  esac
-  (cd /tmp/wcode 2>/dev/null || { rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode && cd /tmp/wcode; }
-   export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-   B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --out $R/bench_train.jsonl"
-   $B --method ppo-lppo-adv td3-td3 --impl jax --epochs 2 > $R/bench_train_jax.log 2>&1; log "bench_train jax rc=$?"
-   $B --method td3-td3 --impl warp --epochs 2 > $R/bench_train_warp.log 2>&1; log "bench_train td3 warp rc=$?"
-   $B --method td3-td3 --impl warp jax --epochs 2 --batch-size 4096 --update-ratio 0.03125 \
-     > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?")
-  touch $R/DONE
-  exit 0
-fi
+case "${JOB:-}" in td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
 if [ "${JOB:-}" = benchonly ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
@@ -113,6 +80,12 @@ if [ "${JOB:-}" = advrow ]; then
   $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
   $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
   $B --method td3-ltd3-adv > $R/bench_train_ltd3adv.log 2>&1; log "bench_train td3-ltd3-adv rc=$?"
+  # issue 22: are Baxter's deep contacts Warp's or the scene's (the soak names their geom pairs)
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
+    for impl in warp jax; do
+      python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
+        --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
+    done )
   touch $R/DONE
   exit 0
 fi
