@@ -1,6 +1,7 @@
-"""Checkpoints with orbax under RUN_DIR/checkpoints/<epoch>: every one holds the policies (the parameters that
-act, what evaluation reads: all of a PPO method's, a TD3 method's actors) and the config (`meta`); a full one also holds the whole training carry (both agents' parameters and optimiser
-states, env states, latents, keys, the TD3 methods' replay buffers), which a resume needs. A policies-only
+"""Checkpoints with orbax under RUN_DIR/checkpoints/<epoch>: every one holds the policies (what evaluation
+reads: all of a PPO method's parameters, a TD3 method's actors and LTD3's posterior) and the config (`meta`);
+a full one also holds the whole training carry (both agents' parameters and optimiser states, env states,
+latents, keys, the TD3 methods' replay buffers), which a resume needs. A policies-only
 checkpoint is small (MBs); a full one of a TD3 method is dominated by its buffers (GBs at 5 seeds), so the
 driver writes the state only at the epochs cfg.is_full_checkpoint picks.
 
@@ -77,7 +78,7 @@ class Checkpoints:
     def save(self, epoch: int, carry, cfg: TrainConfig, full: bool = True, policies=None):
         """The policies and meta of `carry` at `epoch`, and with `full` the whole carry; then the checkpoints
         beyond `keep` are deleted, except the newest full one. policies: what the policies item holds
-        (the trainer's `policies(carry.agents)`: a TD3 method keeps its actors only); None: every parameter."""
+        (the trainer's `policies(carry.agents)`: a TD3 method keeps no critics); None: every parameter."""
         if policies is None:
             policies = {agent: state.params for agent, state in carry.agents.items()}
         meta = {"epoch": int(epoch), "env_steps": int(epoch) * cfg.steps_per_epoch, "full": bool(full),
