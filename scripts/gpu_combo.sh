@@ -31,22 +31,32 @@
 # Baxter's 10^7-step soak on both backends.
 R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
+# training speed alone on the GPU, 3 seeds each, from the current dir and PYTHONPATH: td3ppo (TD3-TD3 and
+# PPO-LPPO-adv, issue 23's same-card pair), b4k (TD3-TD3 with 4x the batch in 1/4 of the updates), ltd3adv
+speed() {
+  local B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
+  for part; do
+    case $part in
+      td3ppo) $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1 ;;
+      b4k) $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1 ;;
+      ltd3adv) $B --method td3-ltd3-adv > $R/bench_train_ltd3adv.log 2>&1 ;;
+    esac
+    log "bench_train $part rc=$?"
+  done
+}
 case "${JOB:-}" in td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
 if [ "${JOB:-}" = benchonly ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
   nvidia-smi > $R/nvidia-smi.txt 2>&1
-  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
-  $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
+  speed td3ppo b4k
   touch $R/DONE
   exit 0
 fi
 if [ "${JOB:-}" = warponly ]; then
   PPOWARP_MEM=0.8 bash /tmp/whl/gpu_ppowarp.sh
   cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.6
-  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
-  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
+  speed td3ppo
   touch $R/DONE
   exit 0
 fi
@@ -54,9 +64,7 @@ if [ "${JOB:-}" = advonly ]; then
   ARMS=ltd3adv AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
   [ -n "${NO_PPOWARP:-}" ] || PPOWARP_MEM=0.5 bash /tmp/whl/gpu_ppowarp.sh
-  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
-  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
-  $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
+  speed td3ppo b4k
   touch $R/DONE
   exit 0
 fi
@@ -76,10 +84,7 @@ if [ "${JOB:-}" = advrow ]; then
     log "eval $run rc=$?"
   done
   wait  # the Warp arm
-  B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
-  $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1; log "bench_train td3-td3 ppo rc=$?"
-  $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1; log "bench_train b4k rc=$?"
-  $B --method td3-ltd3-adv > $R/bench_train_ltd3adv.log 2>&1; log "bench_train td3-ltd3-adv rc=$?"
+  speed td3ppo b4k ltd3adv
   # issue 22: are Baxter's deep contacts Warp's or the scene's (the soak names their geom pairs)
   ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
     for impl in warp jax; do
