@@ -326,5 +326,13 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
     # eval.py on a Warp run trained with 2 envs plays 4 episodes at once, on an env sized for them
     from mjx_assist.evaluation.cli import evaluate
 
-    summary = evaluate(tmp_path / "runs" / pathlib.Path(table["runs"][0]["dir"]).name, episodes=4)
+    run_dir = tmp_path / "runs" / pathlib.Path(table["runs"][0]["dir"]).name
+    summary = evaluate(run_dir, episodes=4)
     assert summary["episodes_per_seed"] == 4 and -400 < summary["mean"]["return"] < 400
+    assert (summary["impl"], summary["trained_impl"]) == ("warp", "warp")
+    # eval.py --impl jax: the same Warp-trained policies, loaded onto an MJX-JAX env (built, not stepped)
+    from mjx_assist.evaluation.runs import LoadedRun
+
+    own, on_jax = LoadedRun(run_dir), LoadedRun(run_dir, impl="jax")
+    assert (own.env.impl, on_jax.env.impl, on_jax.cfg.env.impl, on_jax.env.worlds) == ("warp", "jax", "warp", None)
+    jax.tree.map(np.testing.assert_array_equal, own.params, on_jax.params)

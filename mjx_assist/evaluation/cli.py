@@ -17,30 +17,31 @@ import sys
 
 import numpy as np
 
-from mjx_assist.envs import env_for
+from mjx_assist.envs import IMPLS, env_for
 from mjx_assist.evaluation.engine import CHUNK_ENVS, Engine, Pairing, episode_key
 from mjx_assist.evaluation.runs import LoadedRun
 from mjx_assist.training import EPISODE_TERMS
 
 
 def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
-             video=None) -> dict:
+             video=None, impl=None) -> dict:
     """Evaluate every caregiver seed i of run_dir with receiver seed i (modulo its seeds) of receiver_dir,
     or of the run itself; returns a JSON-able summary. Seed i plays the episodes of episode_key(seed, i)."""
     return evaluate_matrix([run_dir], [receiver_dir] if receiver_dir else None, episodes, seed, z,
-                           deterministic, video)[0]
+                           deterministic, video, impl)[0]
 
 
 def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
-                    video=None) -> list[dict]:
+                    video=None, impl=None) -> list[dict]:
     """evaluate() for every caregiver of run_dirs with every receiver of receiver_dirs (None: each caregiver
     with its own receiver), all pairings in one evaluation program; one summary per pairing, caregiver-major.
-    The video shows episode 0 of seed 0 of the first pairing."""
+    The video shows episode 0 of seed 0 of the first pairing. impl: the physics backend to play on (None:
+    the first caregiver's own)."""
     loaded = {}
 
     def load(d, env=None):
         if str(d) not in loaded:
-            loaded[str(d)] = LoadedRun(d, env=env)
+            loaded[str(d)] = LoadedRun(d, env=env, impl=impl)
         return loaded[str(d)]
 
     env = load(run_dirs[0]).env
@@ -64,7 +65,7 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
     if getattr(env, "impl", "jax") == "warp":
         # the runs' env has MuJoCo Warp's buffers sized for their training batch (a paper-preset TD3 run: one
         # env per seed); this evaluation steps its own batch, so it gets an env sized for that
-        env = env_for(caregivers[0].cfg.env, min(len(pairings) * episodes, CHUNK_ENVS))
+        env = env_for(caregivers[0].env_cfg, min(len(pairings) * episodes, CHUNK_ENVS))
     results = Engine(env, episodes, deterministic).run(pairings, record=bool(video))
     summaries = []
     for (caregiver, run_dir, receiver, receiver_dir), (a, b) in zip(pairs, spans):
@@ -74,6 +75,7 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
             "checkpoint": str(run_dir), "receiver": str(receiver_dir or run_dir),
             "env_steps": caregiver.meta["env_steps"], "method": caregiver.cfg.method,
             "receiver_method": receiver.cfg.method, "robot": caregiver.cfg.env.robot,
+            "impl": getattr(env, "impl", "jax"), "trained_impl": caregiver.cfg.env.impl,
             "episodes_per_seed": episodes, "z": None if z is None else list(map(float, z)),
             "deterministic": deterministic,
             "mean": {k: float(np.mean(v)) for k, v in merged.items()},
@@ -107,6 +109,8 @@ def main(argv=None):
     p.add_argument("--stochastic", action="store_true",
                    help="sample actions (PPO: the Gaussian policy; TD3: the mean plus its action noise, clipped)")
     p.add_argument("--video", help="write episode 0 of seed 0 (of the first pairing) as an MP4 here")
+    p.add_argument("--impl", choices=IMPLS, help="play on this physics backend (default: the one the caregiver "
+                   "was trained on): a run trained on MuJoCo Warp evaluated on MJX-JAX, or the reverse")
     p.add_argument("--json", help="write the summary here (default RUN_DIR/eval.json; needed for several pairings)")
     args = p.parse_args(argv)
     if args.episodes < 1:
@@ -116,7 +120,7 @@ def main(argv=None):
         p.error("--json is needed with several checkpoints or receivers (no run directory owns the matrix)")
     try:
         summaries = evaluate_matrix(args.checkpoint, args.receiver, args.episodes, args.seed, args.z,
-                                    not args.stochastic, args.video)
+                                    not args.stochastic, args.video, args.impl)
     except ValueError as e:
         p.error(str(e))
     out = pathlib.Path(args.json or pathlib.Path(args.checkpoint[0]) / "eval.json")
@@ -125,7 +129,7 @@ def main(argv=None):
         mean, std = summary["mean"], summary["std"]
         print(f"{summary['robot']} {summary['method']} caregiver ({summary['checkpoint']}), "
               f"{summary['receiver_method']} receiver ({summary['receiver']}), {args.episodes} episodes x "
-              f"{len(summary['seed_means'])} seeds, {summary['env_steps']} env steps:")
+              f"{len(summary['seed_means'])} seeds, {summary['env_steps']} env steps, on {summary['impl']}:")
         for k in ("return", "task_success", *[k for k in EPISODE_TERMS if k in mean]):
             print(f"  {k:14s} {mean[k]:9.3f} ± {std[k]:.3f}")
     print(f"wrote {out}", file=sys.stderr)

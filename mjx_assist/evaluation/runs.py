@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import pathlib
 
@@ -16,18 +17,21 @@ from mjx_assist.training import checkpoint as ckpt_lib
 class LoadedRun:
     """A run's config, learners and policy parameters (leading seed axis) from its latest checkpoint."""
 
-    def __init__(self, run_dir, env=None):
+    def __init__(self, run_dir, env=None, impl: str | None = None):
         self.dir = pathlib.Path(run_dir)
         if not self.dir.is_dir():
             raise ckpt_lib.CheckpointError(f"no run directory {run_dir}")
         self.cfg = ckpt_lib.read_config(self.dir)
+        # impl: play the policies on another physics backend than they were trained on (the same scene and
+        # observation either way: a check that what was learnt on one carries over to the other)
+        e = self.cfg.env if impl is None else dataclasses.replace(self.cfg.env, impl=impl)
+        self.env_cfg = e
         # a shared env serves only a run that observes as it does (the checkpoint holds both agents' inputs);
         # an env that names no robot (the tests' probe task) is the caller's choice
-        e = self.cfg.env
         wanted = (e.robot, e.robot_angles, e.impl)
         if env is None or tuple(getattr(env, k, w) for k, w in zip(("robot", "robot_angles", "impl"), wanted)) != wanted:
             # under Warp, the training batch sizes the contact buffer; the engine's chunks stay within it
-            env = env_for(e, self.cfg.env_worlds)
+            env = env_for(e, self.cfg.run.num_envs * self.cfg.run.num_seeds if e.impl == "warp" else None)
         self.env = env
         self.learners = make_learners(self.cfg, self.env.obs_size, self.env.action_size)
         like = jax.eval_shape(self._init_policies)
