@@ -29,6 +29,8 @@
 # (committed policies) and TD3-LTD3-adv against the partners, eval.py on the new row, on the Warp arm and on
 # the JAX run of PPO-LPPO-adv (the Warp arm's same-card counterpart), then TD3's training speed alone, then
 # Baxter's 10^7-step soak on both backends.
+# METHODS=td3-ltd3-adv NO_PPOWARP=1 JOB=advrow: what 2026-12-22's lease left (TD3-LTD3-adv stopped at 3.6 M):
+# TD3-LTD3-adv alone, then its protocol row against the committed partners, then the same later stages.
 R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
 # training speed alone on the GPU, 3 seeds each, from the current dir and PYTHONPATH: td3ppo (TD3-TD3 and
