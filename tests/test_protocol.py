@@ -162,8 +162,17 @@ def test_table_statistics_come_from_the_matrix(first):
     assert by["ppo-lppo"]["vs_baseline"]["method"] == "ppo-ppo"
     assert by["ppo-lppo"]["vs_baseline"]["test"]["p"] == pytest.approx(
         scipy.stats.ttest_ind(test["ppo-lppo"], test["ppo-ppo"]).pvalue)
+    # the paper's ordering: the test column's seed means of plain < latent < latent + adversarial
+    (order,) = table["ordering"]
+    assert (order["family"], order["order"], order["column"]) == ("ppo", ["ppo-ppo", *LATENT], "test")
+    expected = stats.trend_test([[test[meth] for meth in ("ppo-ppo", *LATENT)]])
+    assert order["robots"]["jaco"]["p"] == pytest.approx(expected["p"]) and "all_robots" not in order
+    j = sum((a < b) + 0.5 * (a == b) for i, j_ in itertools.combinations(range(3), 2)
+            for a in test[("ppo-ppo", *LATENT)[i]] for b in test[("ppo-ppo", *LATENT)[j_]])
+    assert order["robots"]["jaco"]["J"] == pytest.approx(j) and order["robots"]["jaco"]["J_max"] == 12
     md = (first.out / "table.md").read_text()
     assert "**partners: ppo-ppo**" in md and "| ppo-lppo-adv | " in md
+    assert f"| ppo | ppo-ppo < ppo-lppo < ppo-lppo-adv | jaco | {j:g} / 12 |" in md
     value = by["ppo-ppo"]["train"]
     assert (f"{value['mean']:.1f} ± {value['std_episodes']:.1f} [± {value['std']:.1f}]"
             in md.split("| ppo-ppo | ")[1].splitlines()[0])
@@ -308,6 +317,42 @@ def test_ttest_known_answers():
     assert stats.ttest([5.0, 5.0], [5.0, 5.0])["p"] == 1.0  # no spread, no difference
     assert stats.ttest([5.0, 5.0], [6.0, 6.0])["significant"]
     assert math.isnan(stats.ttest([1.0], [2.0, 3.0])["p"])
+
+
+def test_trend_test_known_answers(monkeypatch):
+    """Jonckheere-Terpstra, one-sided for a rising order: exact p-values that can be counted by hand."""
+    rising = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]
+    up = stats.trend_test([rising])
+    # every one of the 27 cross-group pairs rises, and only 1 of the 9! / (3! 3! 3!) = 1 680 assignments does so
+    assert (up["J"], up["J_max"], up["exact"], up["significant"]) == (27, 27, True, True)
+    assert up["p"] == pytest.approx(1 / 1680, rel=1e-12)
+    assert stats.trend_test([rising[::-1]])["p"] == pytest.approx(1.0)
+    # two groups: the one-sided Mann-Whitney test, whose least p with 3 seeds each is 1 / 20
+    x, y = [1.0, 2.5, 4.0, 3.3], [3.0, 5.0, 6.1]
+    assert stats.trend_test([[x, y]])["p"] == pytest.approx(
+        scipy.stats.mannwhitneyu(x, y, alternative="less", method="exact").pvalue, rel=1e-12)
+    assert stats.trend_test([[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]])["p"] == pytest.approx(0.05)
+    # strata (robots) add their J and are permuted separately: two perfect robots, (1 / 1680)^2
+    both = stats.trend_test([rising, rising])
+    assert (both["J"], both["J_max"]) == (54, 54) and both["p"] == pytest.approx(1 / 1680 ** 2, rel=1e-9)
+    # ties count one half: (1, 1, 2) against (1, 2, 2) has 4 rising pairs and 4 ties
+    assert stats.trend_test([[[1.0, 1.0, 2.0], [1.0, 2.0, 2.0]]])["J"] == 6.0
+    # unequal groups (5, 4, 3 seeds), then the Monte Carlo path on the same scores agrees with the exact one
+    rng = np.random.default_rng(3)
+    groups = [rng.normal(size=n) + 0.8 * k for k, n in enumerate((5, 4, 3))]
+    exact = stats.trend_test([groups])
+    monkeypatch.setattr(stats, "EXACT_LIMIT", 10)
+    sampled = stats.trend_test([groups], reps=100_000, seed=1)
+    assert exact["exact"] and not sampled["exact"] and sampled["J"] == exact["J"]
+    assert abs(sampled["p"] - exact["p"]) < 4 * math.sqrt(exact["p"] * (1 - exact["p"]) / 100_000) + 1e-5
+    with pytest.raises(ValueError, match="at least two non-empty groups"):
+        stats.trend_test([[[1.0, 2.0]]])
+    # the families and their order, whatever order the methods are asked in; a family of one has no test
+    from mjx_assist.protocol.report import paper_orders
+
+    assert paper_orders(["td3-ltd3-adv", "ppo-lppo-adv", "td3-td3", "td3-ltd3", "ppo-ppo"]) == [
+        ("td3", ["td3-td3", "td3-ltd3", "td3-ltd3-adv"]), ("ppo", ["ppo-ppo", "ppo-lppo-adv"])]
+    assert paper_orders(["ppo-lppo-adv", "td3-td3"]) == []
 
 
 def test_iqm_known_values():

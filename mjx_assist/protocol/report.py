@@ -2,7 +2,8 @@
 the training and test columns per method and robot (and the std over all episodes, the paper's), a paired
 t-test of training against test (same caregiver seeds, same start states), unpaired t-tests against the
 baseline, IQM with stratified-bootstrap
-intervals; beside it the diversity numbers and the z audit's worst cases."""
+intervals, the test of the paper's ordering (plain < latent < latent + adversarial on the test column); beside
+it the diversity numbers and the z audit's worst cases."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import numpy as np
 
 from mjx_assist.protocol.api import METHODS
 from mjx_assist.protocol.crossplay import columns
-from mjx_assist.protocol.stats import ALPHA, iqm_ci, mean_std, paired_ttest, ttest
+from mjx_assist.protocol.stats import ALPHA, iqm_ci, mean_std, paired_ttest, trend_test, ttest
 
 COLUMNS = ("train", "test")
 
@@ -25,6 +26,16 @@ def baseline(method: str) -> str | None:
         if (m.robot, m.human, m.adversarial) == (robot, robot, False):
             return None if name == method else name
     return None
+
+
+def paper_orders(methods) -> list[tuple[str, list[str]]]:
+    """(caregiver learner, its methods among these in the paper's order of robustness: plain co-optimisation,
+    then the latent receiver, then latent with adversarial styles) for every family with two or more."""
+    families = {}
+    for m in methods:
+        families.setdefault(METHODS[m].robot, []).append(m)
+    rank = lambda m: (METHODS[m].human != METHODS[m].robot, METHODS[m].adversarial)
+    return [(f, sorted(ms, key=rank)) for f, ms in families.items() if len(ms) > 1]
 
 
 def build_table(matrices: dict[str, dict], methods, partner: dict, runs: list[dict], reps: int,
@@ -49,6 +60,13 @@ def build_table(matrices: dict[str, dict], methods, partner: dict, runs: list[di
             if base in methods:
                 cell["vs_baseline"] = {"method": base, **{c: ttest(col[c], per[robot, base][c]) for c in COLUMNS}}
             cells.append(cell)
+    ordering = []
+    for family, order in paper_orders(methods):
+        entry = {"family": family, "order": order, "column": "test",
+                 "robots": {r: trend_test([[per[r, m]["test"] for m in order]]) for r in robots}}
+        if len(robots) > 1:  # stratified: seeds permuted within each robot
+            entry["all_robots"] = trend_test([[per[r, m]["test"] for m in order] for r in robots])
+        ordering.append(entry)
     iqm = {}
     for method in methods:
         iqm[method] = {}
@@ -58,7 +76,7 @@ def build_table(matrices: dict[str, dict], methods, partner: dict, runs: list[di
                               **{r: iqm_ci(scores[:, k], reps, seed=bootstrap_seed) for k, r in enumerate(robots)}}
     return {"partners": partner["label"], "partner_population": partner, "robots": robots, "methods": list(methods),
             "episodes_per_pairing": next(iter(matrices.values()))["episodes"], "deterministic": True,
-            "alpha": ALPHA, "cells": cells, "iqm": iqm, "runs": runs}
+            "alpha": ALPHA, "cells": cells, "ordering": ordering, "iqm": iqm, "runs": runs}
 
 
 def _cell_text(cell, column, significant_vs_train, significant_vs_base):
@@ -113,6 +131,18 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
             base = c.get("vs_baseline")
             b = (f"{_p(base['train'])} ({base['method']})", f"{_p(base['test'])} ({base['method']})") if base else ("", "")
             lines.append(f"| {r} | {m} | {_p(c['train_vs_test'])} | {b[0]} | {b[1]} |")
+    if table.get("ordering"):
+        lines += ["", "## The paper's ordering (test column)", "",
+                  ("One-sided Jonckheere-Terpstra test over the caregivers' seed means that the test column rises "
+                   "from plain co-optimisation to the latent receiver to latent + adversarial styles (the "
+                   "paper's claim), per caregiver family; exact permutation p-values; all robots: stratified, "
+                   "the seeds permuted within each robot. J counts the pairs of seeds (one from an earlier, one "
+                   "from a later method) in the order's direction, ties one half."), "",
+                  "| family | order | robots | J / max | p |", "|---|---|---|---|---|"]
+        for o in table["ordering"]:
+            tests = [*o["robots"].items()] + ([("all robots", o["all_robots"])] if "all_robots" in o else [])
+            for r, t in tests:
+                lines.append(f"| {o['family']} | {' < '.join(o['order'])} | {r} | {t['J']:g} / {t['J_max']} | {_p(t)} |")
     lines += ["", "## Interquartile mean, 95 % stratified-bootstrap intervals (seeds resampled within each robot)",
               "", "| method | train, all robots | test, all robots | " + " | ".join(f"test, {r}" for r in robots) + " |",
               "|---|---|---|" + "---|" * len(robots)]
