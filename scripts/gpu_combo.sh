@@ -75,17 +75,24 @@ if [ "${JOB:-}" = advrow ]; then
   # METHODS="ppo-lppo-adv": the partners alone (the last run of the plan), the Warp arm beside them at once
   METHODS=${METHODS:-ppo-lppo-adv td3-ltd3-adv}; last=$(echo $METHODS | wc -w)
   [ "$last" = 1 ] || wait_for="run $last rc="
-  ( for i in $(seq 720); do [ -z "${wait_for:-}" ] || grep -q "$wait_for" $R/queue.log 2>/dev/null && break; sleep 5; done
-    [ -n "${NO_PPOWARP:-}" ] || bash /tmp/whl/gpu_ppowarp.sh ) &
+  if [ -z "${NO_PPOWARP:-}" ]; then
+    ( if [ -n "${wait_for:-}" ]; then
+        for i in $(seq 720); do grep -q "$wait_for" $R/queue.log 2>/dev/null && break; sleep 5; done
+      fi
+      bash /tmp/whl/gpu_ppowarp.sh ) &
+  fi
   METHODS=$METHODS BENCH=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
   cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.4
   for run in jaco-td3-ltd3-adv-s0x3-6000000 jaco-ppo-lppo-adv-s0x3-6000000; do
     [ -d /tmp/runs/$run ] || continue
+    # a run restored from git was evaluated when it was trained (the Warp arm's JAX counterpart: on the CPU,
+    # docs/benchmarks.md), unless the Warp arm runs beside this lease's and wants it on the same card
+    [ -n "${NO_PPOWARP:-}" ] && grep -qx "pol-$run" /tmp/restored.txt && continue
     mkdir -p $R/runs/$run
     python eval.py --checkpoint /tmp/runs/$run --episodes 10 --json $R/runs/$run/eval.json > $R/eval_$run.log 2>&1
     log "eval $run rc=$?"
   done
-  wait  # the Warp arm
+  wait  # the Warp arm, if it runs
   speed td3ppo b4k ltd3adv
   # issue 22: are Baxter's deep contacts Warp's or the scene's (the soak names their geom pairs)
   ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
