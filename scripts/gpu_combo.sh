@@ -70,6 +70,25 @@ if [ "${JOB:-}" = advonly ]; then
   touch $R/DONE
   exit 0
 fi
+# JOB=speedsoak: a lease too short for a 6 M run: issue 23's same-card training speed, TD3-TD3's on both
+# backends (issue 22), then Baxter's soak on both backends (the last stages of advrow, alone)
+if [ "${JOB:-}" = speedsoak ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  speed td3ppo ltd3adv b4k
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
+    # issue 22: a TD3 method's training speed on both backends, one process
+    python -m mjx_assist.studies.bench_train --robot jaco --method td3-td3 --impl warp jax --num-seeds 3 \
+      --repeats 2 --epochs 2 --out $R/bench_train.jsonl > $R/bench_train_td3_warp.log 2>&1
+    log "bench_train td3-td3 warp jax rc=$?"
+    for impl in warp jax; do
+      python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
+        --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
+    done )
+  touch $R/DONE
+  exit 0
+fi
 if [ "${JOB:-}" = advrow ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   # METHODS="ppo-lppo-adv": the partners alone (the last run of the plan), the Warp arm beside them at once
