@@ -25,7 +25,7 @@ from mjx_assist.training.checkpoint import read_config
 from mjx_assist.training.run_log import ProgressBar
 
 STARTS = ("staggered", "lockstep")
-TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "start_steps", "update_after", "replay_size")
+TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size")
 
 
 def parse(argv=None):
@@ -46,6 +46,8 @@ def parse(argv=None):
     td3.add_argument("--update-ratio", type=float, help="gradient updates per transition collected")
     td3.add_argument("--polyak", type=float, help="target ← polyak · target + (1 − polyak) · online per actor step "
                      "(τ = 1 − polyak); Spinning Up's 0.995")
+    td3.add_argument("--average-polyak", type=float, help="also keep a slow average of the actor (this factor per "
+                     "actor step; 0: none), saved beside it for eval.py --actor average")
     td3.add_argument("--start-steps", type=int, help="env steps per seed with uniform random actions first")
     td3.add_argument("--update-after", type=int, help="transitions in the buffer before the first update")
     td3.add_argument("--replay-size", type=int, help="replay capacity per agent and seed")

@@ -130,6 +130,12 @@ class TD3Config:
     """The smoothing noise is clipped to [-noise_clip, noise_clip]."""
     policy_delay: int = 2
     """Critic updates per actor update; the targets move with the actor."""
+    average_polyak: float = 0.0
+    """A second, slow average of the actor's iterates, kept beside the online actor after each actor step:
+    average ← average_polyak · average + (1 − average_polyak) · online; 0: none. It never acts in training.
+    With thousands of envs an episode spans tens of thousands of updates, so one snapshot of the online
+    actor can be far from the policy whose returns the training curve shows (docs/results.md);
+    `eval.py --actor average` plays the average instead (0.9998: about 5 000 actor steps, 10 fast epochs)."""
     embed_max: int = 100
     """LTD3: z is embedded by a linear layer and a ReLU to min(obs_dim, embed_max) units (reference code)."""
     info_every: int = 5
@@ -235,6 +241,7 @@ class TrainConfig:
         for name, value in [("td3.gamma", t.gamma), ("td3.polyak", t.polyak), ("td3.info_b1", t.info_b1),
                             ("td3.info_weight_clip", t.info_weight_clip)]:
             _check(0 <= value <= 1, f"{name} must be in [0, 1], got {value}")
+        _check(0 <= t.average_polyak < 1, f"td3.average_polyak must be in [0, 1), got {t.average_polyak}")
         for name, value in [("td3.act_noise", t.act_noise), ("td3.target_noise", t.target_noise),
                             ("td3.noise_clip", t.noise_clip), ("td3.start_steps", t.start_steps),
                             ("td3.update_after", t.update_after)]:

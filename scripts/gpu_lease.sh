@@ -27,6 +27,11 @@ for d in /tmp/runs/*/; do
   [ -d "$d/checkpoints" ] || continue
   n=$(basename "$d"); c=$(ls "$d/checkpoints" | grep -E '^[0-9]+$' | sort -n | tail -1)
   [ -n "$c" ] && tar --exclude='*/carry' -czf "$OUT/pol-$n.tgz" -C /tmp "runs/$n/config.json" "runs/$n/metrics.csv" "runs/$n/checkpoints/$c" 2>/dev/null
+  # a run whose job marked it (.older): the older checkpoints' policies too, one file each (a snapshot's spread)
+  [ -f "$d/.older" ] || continue
+  for o in $(ls "$d/checkpoints" | grep -E '^[0-9]+$' | sort -n | grep -vx "$c"); do
+    tar --exclude='*/carry' -czf "$OUT/older-$n-$o.tgz" -C /tmp "runs/$n/checkpoints/$o" 2>/dev/null
+  done
 done
 ls -la "$OUT" | tail -n +2
 nvidia-smi --query-gpu=name,utilization.gpu,memory.used --format=csv,noheader

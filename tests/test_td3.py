@@ -83,6 +83,33 @@ def test_polyak_targets_follow_the_online_networks():
         np.testing.assert_allclose(t_new, 0.9 * t_old + 0.1 * p_new, rtol=1e-5, atol=1e-6)
 
 
+def test_the_average_actor_moves_on_actor_steps_only_and_never_changes_training():
+    cfg = dataclasses.replace(SMALL, policy_delay=2, polyak=0.9)
+    plain, averaged = TD3Learner(3, 2, cfg), TD3Learner(3, 2, dataclasses.replace(cfg, average_polyak=0.8))
+    a, b = plain.init(jax.random.PRNGKey(0)), averaged.init(jax.random.PRNGKey(0))
+    assert a.average is None and set(TD3Learner.policy_params(a)) == {"pi"}
+    assert set(TD3Learner.policy_params(b)) == {"pi", "pi_average"}
+    for x, y in zip(jax.tree.leaves(b.average), jax.tree.leaves(b.params["pi"])):
+        np.testing.assert_array_equal(x, y)  # it starts at the initial actor
+    for count in range(4):
+        batch, key = batch_of(64, seed=count), jax.random.PRNGKey(count)
+        new_a, _ = jax.jit(plain.update)(a, batch, batch, key, count)
+        new_b, _ = jax.jit(averaged.update)(b, batch, batch, key, count)
+        # the online networks and targets are exactly those of a learner without the average
+        for x, y in zip(jax.tree.leaves((new_a.params, new_a.target)), jax.tree.leaves((new_b.params, new_b.target))):
+            np.testing.assert_array_equal(x, y)
+        for old, pi, avg in zip(jax.tree.leaves(b.average), jax.tree.leaves(new_b.params["pi"]),
+                                jax.tree.leaves(new_b.average)):
+            if count % 2 == 0:  # an actor step: average ← 0.8 · average + 0.2 · the new actor
+                np.testing.assert_allclose(avg, 0.8 * old + 0.2 * pi, rtol=1e-5, atol=1e-7)
+            else:
+                np.testing.assert_array_equal(avg, old)
+        a, b = new_a, new_b
+    assert any(bool(jnp.any(x != y)) for x, y in zip(jax.tree.leaves(b.average), jax.tree.leaves(b.params["pi"])))
+    with pytest.raises(ValueError, match=r"^td3.average_polyak must be in \[0, 1\), got 1.0$"):
+        TrainConfig(method="td3-td3", td3=TD3Config(average_polyak=1.0))
+
+
 def test_replay_wraps_around_and_samples_only_what_it_holds():
     buf = replay.empty({"x": jnp.zeros(()), "v": jnp.zeros(2)}, capacity=5)
     buf = replay.add(buf, {"x": jnp.arange(3.0), "v": jnp.zeros((3, 2))})
@@ -179,6 +206,30 @@ def test_td3_on_the_probe_task_approaches_its_optimum(learned):
     m = out["metrics"]
     assert m["train/episode_return"] > -0.6  # random actions score about -12 per 10-step episode
     assert m["train/robot/updates"] == cfg.updates_per_epoch and m["train/random_actions"] == 0
+
+
+def test_eval_plays_the_average_actor_or_an_older_checkpoint_when_asked(tmp_path, learned):
+    env = ProbeEnv()
+    cfg = probe_cfg(tmp_path, td3=dataclasses.replace(SMALL, average_polyak=0.9), total_steps=16 * 10 * 4,
+                    checkpoint_every=2)
+    train(cfg, env=env)
+    online, average = LoadedRun(cfg.run.run_dir, env=env), LoadedRun(cfg.run.run_dir, env=env, actor="average")
+    for agent in ("robot", "human"):
+        assert set(online.params[agent]) == {"pi", "pi_average"}
+        for x, y in zip(jax.tree.leaves(average.params[agent]["pi"]), jax.tree.leaves(online.params[agent]["pi_average"])):
+            np.testing.assert_array_equal(x, y)  # what acts ("pi") is the average
+        assert any(bool(jnp.any(x != y)) for x, y in zip(jax.tree.leaves(average.params[agent]["pi"]),
+                                                         jax.tree.leaves(online.params[agent]["pi"])))
+    older = LoadedRun(cfg.run.run_dir, env=env, step=2)
+    assert older.meta["epoch"] == 2 and online.meta["epoch"] == 4
+    assert any(bool(jnp.any(x != y)) for x, y in zip(jax.tree.leaves(older.params), jax.tree.leaves(online.params)))
+    with pytest.raises(CheckpointError, match=rf"^{cfg.run.run_dir} has no checkpoint 3 \(it has 2, 4\)$"):
+        LoadedRun(cfg.run.run_dir, env=env, step=3)
+    plain = learned[0].run.run_dir  # trained without the average
+    with pytest.raises(ValueError, match=rf"^{plain} kept no average of its actor \(td3.average_polyak is 0; "):
+        LoadedRun(plain, env=env, actor="average")
+    with pytest.raises(ValueError, match=r"^unknown actor 'best'; valid: online, average$"):
+        LoadedRun(plain, env=env, actor="best")
 
 
 def test_td3_resume_continues_exactly_buffers_included(tmp_path):

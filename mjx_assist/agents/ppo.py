@@ -98,9 +98,9 @@ class Learner:
         return AgentState(params, {k: self.opt[k].init(p) for k, p in params.items()})
 
     @staticmethod
-    def policy_params(params):
-        """What a policies-only checkpoint keeps: everything (the value net and posterior are small)."""
-        return params
+    def policy_params(state):
+        """What a policies-only checkpoint keeps: every parameter (the value net and posterior are small)."""
+        return state.params
 
     def distribution(self, params, obs, z):
         return self.pi_net.apply(params["pi"], _inputs(obs, z))

@@ -32,6 +32,7 @@ class TD3State:
     params: dict[str, Any]  # "pi", "q" (twin critics), and "info" (the posterior) for LTD3
     target: dict[str, Any]  # "pi", "q"
     opt: dict[str, Any]  # optax state: "pi", "q", and "info" (over the actor and the posterior together)
+    average: Any = None  # td3.average_polyak > 0: the slow average of the actor's iterates (never acts)
 
 
 def info_weights(min_q, clip: float):
@@ -71,14 +72,19 @@ class TD3Learner:
         if self.latent_dim:
             params["info"] = self.info_net.init(key_info, jnp.zeros((1, self.obs_dim + self.action_dim)))
             opt["info"] = self.opt["info"].init(self._info_part(params))
-        return TD3State(params=params, target={"pi": params["pi"], "q": params["q"]}, opt=opt)
+        average = params["pi"] if self.cfg.average_polyak > 0 else None
+        return TD3State(params=params, target={"pi": params["pi"], "q": params["q"]}, opt=opt, average=average)
 
     @staticmethod
-    def policy_params(params):
-        """What a policies-only checkpoint keeps: the actor, which acting and evaluation read, and LTD3's
-        posterior (which reads styles off behaviour). The twin critics, half or more of the parameters, live in
-        the full checkpoints only; without them a 5-seed run's policies are small enough to keep in git."""
-        return {k: v for k, v in params.items() if k in ("pi", "info")}
+    def policy_params(state):
+        """What a policies-only checkpoint keeps: the actor, which acting and evaluation read, LTD3's
+        posterior (which reads styles off behaviour) and, if kept, the average of the actor ("pi_average").
+        The twin critics, half or more of the parameters, live in the full checkpoints only; without them a
+        5-seed run's policies are small enough to keep in git."""
+        out = {k: v for k, v in state.params.items() if k in ("pi", "info")}
+        if state.average is not None:
+            out["pi_average"] = state.average
+        return out
 
     def mean_action(self, params, obs, z):
         return self.pi_net.apply(params["pi"], obs, z)
@@ -145,16 +151,20 @@ class TD3Learner:
         metrics = {"q_loss": q_loss, **m}
 
         def actor_step(operand):
-            params, opt, target = operand
+            params, opt, target, average = operand
             loss, grads = jax.value_and_grad(self.actor_loss)(params["pi"], params["q"], batch)
             pi, pi_opt = _step(self.opt["pi"], grads, params["pi"], opt["pi"])
             params, opt = {**params, "pi": pi}, {**opt, "pi": pi_opt}
             target = jax.tree.map(lambda t, p: c.polyak * t + (1.0 - c.polyak) * p, target,
                                   {"pi": params["pi"], "q": params["q"]})
-            return (params, opt, target), loss
+            if average is not None:
+                average = jax.tree.map(lambda a, p: c.average_polyak * a + (1.0 - c.average_polyak) * p, average,
+                                       params["pi"])
+            return (params, opt, target, average), loss
 
-        (params, opt, target), pi_loss = jax.lax.cond(
-            count % c.policy_delay == 0, actor_step, lambda o: (o, jnp.zeros(())), (params, opt, state.target))
+        (params, opt, target, average), pi_loss = jax.lax.cond(
+            count % c.policy_delay == 0, actor_step, lambda o: (o, jnp.zeros(())),
+            (params, opt, state.target, state.average))
         metrics.update(pi_loss=pi_loss, pi_step=(count % c.policy_delay == 0).astype(jnp.float32))
 
         if self.latent_dim:
@@ -169,7 +179,7 @@ class TD3Learner:
             (params, opt), (info_loss, info_mse) = jax.lax.cond(
                 do_info, info_step, lambda o: (o, (jnp.zeros(()), jnp.zeros(()))), (params, opt))
             metrics.update(info_loss=info_loss, info_mse=info_mse, info_step=do_info.astype(jnp.float32))
-        return TD3State(params=params, target=target, opt=opt), metrics
+        return TD3State(params=params, target=target, opt=opt, average=average), metrics
 
     @staticmethod
     def _info_part(params):

@@ -19,33 +19,34 @@ import numpy as np
 
 from mjx_assist.envs import IMPLS, env_for
 from mjx_assist.evaluation.engine import CHUNK_ENVS, Engine, Pairing, episode_key
-from mjx_assist.evaluation.runs import LoadedRun
+from mjx_assist.evaluation.runs import ACTORS, LoadedRun
 from mjx_assist.training import EPISODE_TERMS
 
 
 def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
-             video=None, impl=None) -> dict:
+             video=None, impl=None, actor="online", step=None) -> dict:
     """Evaluate every caregiver seed i of run_dir with receiver seed i (modulo its seeds) of receiver_dir,
     or of the run itself; returns a JSON-able summary. Seed i plays the episodes of episode_key(seed, i)."""
     return evaluate_matrix([run_dir], [receiver_dir] if receiver_dir else None, episodes, seed, z,
-                           deterministic, video, impl)[0]
+                           deterministic, video, impl, actor, step)[0]
 
 
 def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
-                    video=None, impl=None) -> list[dict]:
+                    video=None, impl=None, actor="online", step=None) -> list[dict]:
     """evaluate() for every caregiver of run_dirs with every receiver of receiver_dirs (None: each caregiver
     with its own receiver), all pairings in one evaluation program; one summary per pairing, caregiver-major.
     The video shows episode 0 of seed 0 of the first pairing. impl: the physics backend to play on (None:
-    the first caregiver's own)."""
+    the first caregiver's own). actor: "average" plays the TD3 runs' averaged actors (`LoadedRun`); step: the
+    caregivers' checkpoint (None: the newest; receivers from other runs play their newest)."""
     loaded = {}
 
-    def load(d, env=None):
-        if str(d) not in loaded:
-            loaded[str(d)] = LoadedRun(d, env=env, impl=impl)
-        return loaded[str(d)]
+    def load(d, env=None, at=None):
+        if (str(d), at) not in loaded:
+            loaded[str(d), at] = LoadedRun(d, env=env, impl=impl, actor=actor, step=at)
+        return loaded[str(d), at]
 
-    env = load(run_dirs[0]).env
-    caregivers = [load(d, env) for d in run_dirs]
+    env = load(run_dirs[0], at=step).env
+    caregivers = [load(d, env, step) for d in run_dirs]
     for c in caregivers:  # one program steps one env
         if c.env is not env:
             raise ValueError(f"caregiver run {c.dir} was trained on another env ({c.cfg.env.robot}, "
@@ -77,7 +78,7 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
             "receiver_method": receiver.cfg.method, "robot": caregiver.cfg.env.robot,
             "impl": getattr(env, "impl", "jax"), "trained_impl": caregiver.cfg.env.impl,
             "episodes_per_seed": episodes, "z": None if z is None else list(map(float, z)),
-            "deterministic": deterministic,
+            "deterministic": deterministic, "actor": actor, "epoch": int(caregiver.meta["epoch"]),
             "mean": {k: float(np.mean(v)) for k, v in merged.items()},
             "std": {k: float(np.std(v)) for k, v in merged.items()},
             "seed_means": [{k: float(np.mean(v)) for k, v in r.items() if k != "states"} for r in own],
@@ -111,6 +112,9 @@ def main(argv=None):
     p.add_argument("--video", help="write episode 0 of seed 0 (of the first pairing) as an MP4 here")
     p.add_argument("--impl", choices=IMPLS, help="play on this physics backend (default: the one the caregiver "
                    "was trained on): a run trained on MuJoCo Warp evaluated on MJX-JAX, or the reverse")
+    p.add_argument("--actor", choices=ACTORS, default="online", help="a TD3 run's actor that plays: the online "
+                   "one (default) or the slow average of its iterates that train.py --average-polyak keeps")
+    p.add_argument("--step", type=int, help="the caregiver run's checkpoint (epoch) to play; default its newest")
     p.add_argument("--json", help="write the summary here (default RUN_DIR/eval.json; needed for several pairings)")
     args = p.parse_args(argv)
     if args.episodes < 1:
@@ -120,7 +124,7 @@ def main(argv=None):
         p.error("--json is needed with several checkpoints or receivers (no run directory owns the matrix)")
     try:
         summaries = evaluate_matrix(args.checkpoint, args.receiver, args.episodes, args.seed, args.z,
-                                    not args.stochastic, args.video, args.impl)
+                                    not args.stochastic, args.video, args.impl, args.actor, args.step)
     except ValueError as e:
         p.error(str(e))
     out = pathlib.Path(args.json or pathlib.Path(args.checkpoint[0]) / "eval.json")

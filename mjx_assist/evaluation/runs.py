@@ -14,14 +14,25 @@ from mjx_assist.envs import env_for
 from mjx_assist.training import checkpoint as ckpt_lib
 
 
-class LoadedRun:
-    """A run's config, learners and policy parameters (leading seed axis) from its latest checkpoint."""
+ACTORS = ("online", "average")
 
-    def __init__(self, run_dir, env=None, impl: str | None = None):
+
+class LoadedRun:
+    """A run's config, learners and policy parameters (leading seed axis) from its latest checkpoint (or
+    checkpoint `step`). actor="average": a TD3 run's slow average of its actor (`td3.average_polyak`) acts
+    in place of the online actor."""
+
+    def __init__(self, run_dir, env=None, impl: str | None = None, actor: str = "online", step: int | None = None):
         self.dir = pathlib.Path(run_dir)
         if not self.dir.is_dir():
             raise ckpt_lib.CheckpointError(f"no run directory {run_dir}")
         self.cfg = ckpt_lib.read_config(self.dir)
+        if actor not in ACTORS:
+            raise ValueError(f"unknown actor {actor!r}; valid: {', '.join(ACTORS)}")
+        if actor == "average" and not self.cfg.td3.average_polyak > 0:
+            raise ValueError(f"{run_dir} kept no average of its actor (td3.average_polyak is 0; train.py "
+                             "--average-polyak keeps one)")
+        self.actor = actor
         # impl: play the policies on another physics backend than they were trained on (the same scene and
         # observation either way: a check that what was learnt on one carries over to the other)
         e = self.cfg.env if impl is None else dataclasses.replace(self.cfg.env, impl=impl)
@@ -37,7 +48,10 @@ class LoadedRun:
         like = jax.eval_shape(self._init_policies)
         store = ckpt_lib.Checkpoints(self.dir)
         try:
-            self.params, self.meta = store.restore_policies(like)
+            if step is not None and step not in store.steps():
+                raise ckpt_lib.CheckpointError(f"{run_dir} has no checkpoint {step} (it has "
+                                               f"{', '.join(map(str, store.steps())) or 'none'})")
+            self.params, self.meta = store.restore_policies(like, step)
         except ckpt_lib.CheckpointError as e:
             # no silent fallback: results must belong to the checkpoint they are reported for
             if str(e).startswith("cannot read") and len(store.steps()) > 1:
@@ -46,11 +60,13 @@ class LoadedRun:
             raise e from None
         finally:
             store.close()
+        if actor == "average":  # what acts is "pi"; the online actor is kept under its own name
+            self.params = {a: {**p, "pi": p["pi_average"], "pi_average": p["pi"]} for a, p in self.params.items()}
 
     def _init_policies(self):
         keys = jax.random.split(jax.random.PRNGKey(0), self.cfg.run.num_seeds)
         # what the policies-only checkpoints hold (`policy_params`: a TD3 method's actors, not its critics)
-        return {a: lrn.policy_params(jax.vmap(lrn.init)(keys).params) for a, lrn in self.learners.items()}
+        return {a: lrn.policy_params(jax.vmap(lrn.init)(keys)) for a, lrn in self.learners.items()}
 
     @property
     def num_seeds(self):

@@ -105,7 +105,7 @@ class TrainerBase:
     def policies(self, agents: dict) -> dict:
         """Each agent's parameters that a policies-only checkpoint keeps (`policy_params` of its learner),
         from a carry's agents or from a template of them."""
-        return {a: self.learners[a].policy_params(s.params) for a, s in agents.items()}
+        return {a: self.learners[a].policy_params(s) for a, s in agents.items()}
 
     # ------------------------------------------------------------------------------------------------ init
     def init(self, seed) -> TrainCarry:
