@@ -73,8 +73,9 @@ fi
 # JOB=avgab: issue 23's snapshot question (docs/results.md: one checkpoint of TD3's online actor can be far from
 # the policy its training return shows): TD3-LTD3 (Jaco, 3 seeds, its 2 M evaluation point) with the slow
 # average of the actor kept beside it (--average-polyak), checkpoints every 25 epochs (one episode's span) so
-# gpu_lease.sh returns the last 5 (a device call returns at most 8 files); eval.py on the GPU for both actors; then the same-card training speed and
-# Baxter's soak (speedsoak's stages). Both actors of every returned checkpoint are compared on the CPU after.
+# gpu_lease.sh returns the last 5 (a device call returns at most 8 files); then the
+# same-card training speed and Baxter's soak (speedsoak's stages). Both actors of every returned checkpoint are
+# evaluated on the CPU afterwards (eval.py --actor, --step), which leaves the GPU's minutes to training.
 if [ "${JOB:-}" = avgab ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
@@ -86,10 +87,6 @@ if [ "${JOB:-}" = avgab ]; then
   log "train td3-ltd3 avg rc=$?"
   mkdir -p $R/runs/avg
   cp $run/config.json $run/metrics.csv $R/runs/avg/ 2>/dev/null
-  for actor in online average; do
-    python eval.py --checkpoint $run --episodes 10 --actor $actor --json $R/runs/avg/eval_$actor.json \
-      > $R/eval_avg_$actor.log 2>&1; log "eval $actor rc=$?"
-  done
   JOB=speedsoak bash /tmp/whl/gpu_combo.sh
   exit 0
 fi
