@@ -219,6 +219,32 @@ def test_other_methods_through_main_on_the_probe(on_probe, tmp_path, capsys, met
     assert (d / "metrics.csv").read_text() == before
 
 
+def test_eval_plays_every_kept_checkpoint_and_the_averaged_actor_on_the_probe(on_probe, tmp_path, capsys, monkeypatch):
+    train_cli, eval_cli = on_probe
+    d = tmp_path / "avg"
+    train_cli.main([*tiny("td3-td3"), "--method", "td3-td3", "--total-steps", "80", "--log-every", "1",
+                    "--checkpoint-every", "1", "--average-polyak", "0.9", "--run-dir", str(d)])
+    assert json.loads((d / "config.json").read_text())["td3"]["average_polyak"] == 0.9
+    capsys.readouterr()
+    out = tmp_path / "spread.json"
+    eval_cli.main(["--checkpoint", str(d), "--episodes", "2", "--step", "all", "--actor", "average", "--json", str(out)])
+    pairings = json.loads(out.read_text())["pairings"]
+    # the kept checkpoints (keep 3), each one caregiver of the same program, with the actor that played
+    assert [(p["epoch"], p["env_steps"], p["actor"]) for p in pairings] == [(e, 20 * e, "average") for e in (2, 3, 4)]
+    assert len({p["mean"]["return"] for p in pairings}) == 3  # three policies, three results
+    eval_cli.main(["--checkpoint", str(d), "--episodes", "2", "--step", "3", "--actor", "average"])
+    again = json.loads((d / "eval.json").read_text())
+    assert again["epoch"] == 3 and again["mean"]["return"] == pairings[1]["mean"]["return"]
+    eval_cli.main(["--checkpoint", str(d), "--episodes", "2", "--step", "3"])
+    assert json.loads((d / "eval.json").read_text())["actor"] == "online"
+    monkeypatch.setattr(sys, "argv", ["eval.py"])
+    capsys.readouterr()
+    assert one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(d), "--step", "1"])) == (
+        f"{d} has no checkpoint 1 (it has 2, 3, 4)")
+    assert one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(d), "--step", "last"])) == (
+        "--step takes checkpoint epochs or 'all', got last")
+
+
 BAD_INPUT = [
     ("train", ("--robot", "kuka"), "unknown robot 'kuka'; valid: pr2, jaco, baxter, sawyer"),
     ("train", ("--method", "sac"),

@@ -6,7 +6,9 @@ return, task success and each reward term's episode sum, and writes them as JSON
 
 Several caregivers and receivers (`--checkpoint A B --receiver C D`) give every caregiver with every receiver,
 a cross-play matrix, still in one program: the JSON is then {"pairings": [one summary per pairing]}, in the
-order A+C, A+D, B+C, B+D."""
+order A+C, A+D, B+C, B+D. `--step 150 200` or `--step all` plays older checkpoints too, each one more
+caregiver of the same program (how far apart a run's snapshots are); `--actor average` plays a TD3 run's
+slow average of its actor instead of the online one."""
 
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import numpy as np
 from mjx_assist.envs import IMPLS, env_for
 from mjx_assist.evaluation.engine import CHUNK_ENVS, Engine, Pairing, episode_key
 from mjx_assist.evaluation.runs import ACTORS, LoadedRun
+from mjx_assist.training.checkpoint import CheckpointError, Checkpoints
 from mjx_assist.training import EPISODE_TERMS
 
 
@@ -36,8 +39,10 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
     """evaluate() for every caregiver of run_dirs with every receiver of receiver_dirs (None: each caregiver
     with its own receiver), all pairings in one evaluation program; one summary per pairing, caregiver-major.
     The video shows episode 0 of seed 0 of the first pairing. impl: the physics backend to play on (None:
-    the first caregiver's own). actor: "average" plays the TD3 runs' averaged actors (`LoadedRun`); step: the
-    caregivers' checkpoint (None: the newest; receivers from other runs play their newest)."""
+    the first caregiver's own). actor: "average" plays the TD3 runs' averaged actors (`LoadedRun`). step: the
+    caregivers' checkpoint (None: the newest), a list of them, or "all" (every kept checkpoint of each run):
+    each checkpoint is one more caregiver, run-major, in the same program (a snapshot's spread); receivers
+    from other runs play their newest."""
     loaded = {}
 
     def load(d, env=None, at=None):
@@ -45,8 +50,22 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
             loaded[str(d), at] = LoadedRun(d, env=env, impl=impl, actor=actor, step=at)
         return loaded[str(d), at]
 
-    env = load(run_dirs[0], at=step).env
-    caregivers = [load(d, env, step) for d in run_dirs]
+    def steps_of(d):
+        if step == "all":
+            if not pathlib.Path(d).is_dir():
+                raise CheckpointError(f"no run directory {d}")
+            store = Checkpoints(d)
+            try:
+                return store.steps()
+            finally:
+                store.close()
+        return list(step) if isinstance(step, (list, tuple)) else [step]
+
+    at = [(d, st) for d in run_dirs for st in steps_of(d)]
+    if not at:
+        raise ValueError(f"{run_dirs[0]} has no checkpoint")
+    env = load(at[0][0], at=at[0][1]).env
+    caregivers, run_dirs = [load(d, env, st) for d, st in at], [d for d, _ in at]
     for c in caregivers:  # one program steps one env
         if c.env is not env:
             raise ValueError(f"caregiver run {c.dir} was trained on another env ({c.cfg.env.robot}, "
@@ -114,17 +133,26 @@ def main(argv=None):
                    "was trained on): a run trained on MuJoCo Warp evaluated on MJX-JAX, or the reverse")
     p.add_argument("--actor", choices=ACTORS, default="online", help="a TD3 run's actor that plays: the online "
                    "one (default) or the slow average of its iterates that train.py --average-polyak keeps")
-    p.add_argument("--step", type=int, help="the caregiver run's checkpoint (epoch) to play; default its newest")
+    p.add_argument("--step", nargs="+", metavar="EPOCH", help="the caregiver runs' checkpoints (epochs) to play, "
+                   "or 'all' (every kept one), each as one more caregiver in the program; default the newest")
     p.add_argument("--json", help="write the summary here (default RUN_DIR/eval.json; needed for several pairings)")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error("--episodes must be at least 1")
-    several = len(args.checkpoint) * len(args.receiver or [None]) > 1
+    if args.step == ["all"]:
+        step = "all"
+    elif args.step:
+        if not all(x.isdigit() for x in args.step):
+            p.error(f"--step takes checkpoint epochs or 'all', got {' '.join(args.step)}")
+        step = [int(x) for x in args.step]
+    else:
+        step = None
+    several = len(args.checkpoint) * len(args.receiver or [None]) * (2 if step == "all" else len(step or [0])) > 1
     if several and not args.json:
         p.error("--json is needed with several checkpoints or receivers (no run directory owns the matrix)")
     try:
         summaries = evaluate_matrix(args.checkpoint, args.receiver, args.episodes, args.seed, args.z,
-                                    not args.stochastic, args.video, args.impl, args.actor, args.step)
+                                    not args.stochastic, args.video, args.impl, args.actor, step)
     except ValueError as e:
         p.error(str(e))
     out = pathlib.Path(args.json or pathlib.Path(args.checkpoint[0]) / "eval.json")
