@@ -71,22 +71,25 @@ if [ "${JOB:-}" = advonly ]; then
   exit 0
 fi
 # JOB=avgab: issue 23's snapshot question (docs/results.md: one checkpoint of TD3's online actor can be far from
-# the policy its training return shows): TD3-LTD3 (Jaco, 3 seeds, its 2 M evaluation point) with the slow
-# average of the actor kept beside it (--average-polyak), checkpoints every 25 epochs (one episode's span) so
-# gpu_lease.sh returns the last 5 (a device call returns at most 8 files); then the
-# same-card training speed and Baxter's soak (speedsoak's stages). Both actors of every returned checkpoint are
-# evaluated on the CPU afterwards (eval.py --actor, --step), which leaves the GPU's minutes to training.
+# the policy its training return shows): each of AVG_METHODS (default TD3-LTD3-adv, then TD3-LTD3; Jaco, 3
+# seeds, the preset's evaluation point: 6 M and 2 M) trained alone with the slow average of the actor kept
+# beside it (--average-polyak), its last 4 checkpoints kept (50 or 25 epochs apart), which gpu_lease.sh
+# returns in two files per run; then the same-card training speed and Baxter's soak
+# (speedsoak's stages). Both actors of every returned checkpoint are evaluated on the CPU afterwards
+# (eval.py --actor, --step), which leaves the GPU's minutes to training.
 if [ "${JOB:-}" = avgab ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
   nvidia-smi > $R/nvidia-smi.txt 2>&1
-  run=/tmp/runs/jaco-td3-ltd3-avg-s0x3-2000000
-  mkdir -p $run && touch $run/.older  # gpu_lease.sh returns every kept checkpoint of this run
-  python train.py --robot jaco --method td3-ltd3 --num-seeds 3 --average-polyak ${AVG:-0.9998} \
-    --checkpoint-every 25 --keep-checkpoints 5 --run-dir $run > $R/train_avg.log 2>&1
-  log "train td3-ltd3 avg rc=$?"
-  mkdir -p $R/runs/avg
-  cp $run/config.json $run/metrics.csv $R/runs/avg/ 2>/dev/null
+  for m in ${AVG_METHODS:-td3-ltd3-adv td3-ltd3}; do
+    case $m in td3-ltd3-adv) steps=6000000 every=50 ;; *) steps=2000000 every=25 ;; esac
+    run=/tmp/runs/jaco-$m-avg-s0x3-$steps
+    mkdir -p $run && touch $run/.older  # gpu_lease.sh returns every kept checkpoint of this run
+    python train.py --robot jaco --method $m --num-seeds 3 --average-polyak ${AVG:-0.9998} \
+      --checkpoint-every $every --keep-checkpoints 4 --run-dir $run > $R/train_avg_$m.log 2>&1
+    log "train $m avg rc=$?"
+    mkdir -p $R/runs/$m-avg && cp $run/config.json $run/metrics.csv $R/runs/$m-avg/ 2>/dev/null
+  done
   JOB=speedsoak bash /tmp/whl/gpu_combo.sh
   exit 0
 fi

@@ -27,11 +27,11 @@ for d in /tmp/runs/*/; do
   [ -d "$d/checkpoints" ] || continue
   n=$(basename "$d"); c=$(ls "$d/checkpoints" | grep -E '^[0-9]+$' | sort -n | tail -1)
   [ -n "$c" ] && tar --exclude='*/carry' -czf "$OUT/pol-$n.tgz" -C /tmp "runs/$n/config.json" "runs/$n/metrics.csv" "runs/$n/checkpoints/$c" 2>/dev/null
-  # a run whose job marked it (.older): the older checkpoints' policies too, one file each (a snapshot's spread)
+  # a run whose job marked it (.older): its older checkpoints' policies too, in one file (a snapshot's spread;
+  # a device call returns at most 8 files of 16 MiB: the 3 newest older ones)
   [ -f "$d/.older" ] || continue
-  for o in $(ls "$d/checkpoints" | grep -E '^[0-9]+$' | sort -n | grep -vx "$c"); do
-    tar --exclude='*/carry' -czf "$OUT/older-$n-$o.tgz" -C /tmp "runs/$n/checkpoints/$o" 2>/dev/null
-  done
+  o=$(ls "$d/checkpoints" | grep -E '^[0-9]+$' | sort -n | grep -vx "$c" | tail -3 | sed "s|^|runs/$n/checkpoints/|")
+  [ -n "$o" ] && tar --exclude='*/carry' -czf "$OUT/older-$n.tgz" -C /tmp $o 2>/dev/null
 done
 ls -la "$OUT" | tail -n +2
 nvidia-smi --query-gpu=name,utilization.gpu,memory.used --format=csv,noheader
