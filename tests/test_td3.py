@@ -216,7 +216,8 @@ def test_eval_plays_the_average_actor_or_an_older_checkpoint_when_asked(tmp_path
     online, average = LoadedRun(cfg.run.run_dir, env=env), LoadedRun(cfg.run.run_dir, env=env, actor="average")
     for agent in ("robot", "human"):
         assert set(online.params[agent]) == {"pi", "pi_average"}
-        for x, y in zip(jax.tree.leaves(average.params[agent]["pi"]), jax.tree.leaves(online.params[agent]["pi_average"])):
+        acting, kept = average.params[agent]["pi"], online.params[agent]["pi_average"]
+        for x, y in zip(jax.tree.leaves(acting), jax.tree.leaves(kept)):
             np.testing.assert_array_equal(x, y)  # what acts ("pi") is the average
         assert any(bool(jnp.any(x != y)) for x, y in zip(jax.tree.leaves(average.params[agent]["pi"]),
                                                          jax.tree.leaves(online.params[agent]["pi"])))

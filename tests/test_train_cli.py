@@ -227,7 +227,8 @@ def test_eval_plays_every_kept_checkpoint_and_the_averaged_actor_on_the_probe(on
     assert json.loads((d / "config.json").read_text())["td3"]["average_polyak"] == 0.9
     capsys.readouterr()
     out = tmp_path / "spread.json"
-    eval_cli.main(["--checkpoint", str(d), "--episodes", "2", "--step", "all", "--actor", "average", "--json", str(out)])
+    eval_cli.main(["--checkpoint", str(d), "--episodes", "2", "--step", "all", "--actor", "average",
+                   "--json", str(out)])
     pairings = json.loads(out.read_text())["pairings"]
     # the kept checkpoints (keep 3), each one caregiver of the same program, with the actor that played
     assert [(p["epoch"], p["env_steps"], p["actor"]) for p in pairings] == [(e, 20 * e, "average") for e in (2, 3, 4)]
