@@ -238,12 +238,39 @@ def test_eval_plays_every_kept_checkpoint_and_the_averaged_actor_on_the_probe(on
     assert again["epoch"] == 3 and again["mean"]["return"] == pairings[1]["mean"]["return"]
     eval_cli.main(["--checkpoint", str(d), "--episodes", "2", "--step", "3"])
     assert json.loads((d / "eval.json").read_text())["actor"] == "online"
+    # the snapshot study: every kept checkpoint with both actors, the same numbers as eval.py's
+    from mjx_assist.studies import snapshots
+
+    snapshots.main([str(d), "--episodes", "2", "--json", str(tmp_path / "snap.json")])
+    snap = json.loads((tmp_path / "snap.json").read_text())
+    assert list(snap["actors"]) == ["online", "average"] and snap["actors"]["average"]["epochs"] == [2, 3, 4]
+    np.testing.assert_allclose(snap["actors"]["average"]["seed_means"],
+                               [[s["return"] for s in p["seed_means"]] for p in pairings], rtol=1e-5)
+    assert "average - online:" in capsys.readouterr().out
+    assert one_line_error(capsys, "python -m mjx_assist.studies.snapshots", lambda: snapshots.main(
+        [str(tmp_path / "none")])) == f"{tmp_path / 'none'} is not a run directory (no config.json)"
     monkeypatch.setattr(sys, "argv", ["eval.py"])
     capsys.readouterr()
     assert one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(d), "--step", "1"])) == (
         f"{d} has no checkpoint 1 (it has 2, 3, 4)")
     assert one_line_error(capsys, "eval.py", lambda: eval_cli.main(["--checkpoint", str(d), "--step", "last"])) == (
         "--step takes checkpoint epochs or 'all', got last")
+
+
+def test_snapshot_spread_and_the_paired_comparison_of_the_actors():
+    from mjx_assist.studies.snapshots import compare, spread
+
+    # two checkpoints x two seeds: each seed varies by 2 between its checkpoints, the seeds' means by 1
+    s = spread([[1.0, 2.0], [3.0, 4.0]])
+    assert s["mean"] == 2.5 and s["between_checkpoints"] == pytest.approx(np.sqrt(2.0))
+    assert s["between_seeds"] == pytest.approx(np.sqrt(0.5)) and (s["checkpoints"], s["seeds"]) == (2, 2)
+    online = np.array([[10.0, 20.0], [30.0, 40.0]])
+    c = compare(online, online + [[1.0, 0.0], [3.0, 2.0]])
+    # per seed over its checkpoints: differences 2 and 1, so t = 1.5 / (0.707 / sqrt 2) = 3 with 1 dof
+    assert c["difference"] == 1.5 and c["per_checkpoint"] == [0.5, 2.5]
+    assert c["t"] == pytest.approx(3.0) and c["p"] == pytest.approx(1 - 2 * np.arctan(3.0) / np.pi)
+    with pytest.raises(ValueError, match=r"^the two actors' tables differ in shape: online \(2, 2\), average \(1, 2\)$"):
+        compare(online, online[:1])
 
 
 BAD_INPUT = [
