@@ -46,6 +46,14 @@ speed() {
     log "bench_train $part rc=$?"
   done
 }
+# issue 22: Baxter's 10^7-step soak on both backends (are its deep contacts Warp's or the scene's: the soak names
+# their geom pairs); run where warp-lang is on PYTHONPATH (gpu_warp.sh)
+soak_baxter() {
+  for impl in warp jax; do
+    python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
+      --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
+  done
+}
 case "${JOB:-}" in td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
 if [ "${JOB:-}" = benchonly ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
@@ -105,10 +113,7 @@ if [ "${JOB:-}" = speedsoak ]; then
     python -m mjx_assist.studies.bench_train --robot jaco --method td3-td3 --impl warp jax --num-seeds 3 \
       --repeats 2 --epochs 2 --out $R/bench_train.jsonl > $R/bench_train_td3_warp.log 2>&1
     log "bench_train td3-td3 warp jax rc=$?"
-    for impl in warp jax; do
-      python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
-        --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
-    done )
+    soak_baxter )
   touch $R/DONE
   exit 0
 fi
@@ -136,12 +141,7 @@ if [ "${JOB:-}" = advrow ]; then
   done
   wait  # the Warp arm, if it runs
   speed td3ppo b4k ltd3adv
-  # issue 22: are Baxter's deep contacts Warp's or the scene's (the soak names their geom pairs)
-  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode
-    for impl in warp jax; do
-      python -m mjx_assist.studies.soak --impl $impl --robot baxter --steps 10000000 --batch 8192 \
-        --out $R/soak.jsonl > $R/soak_$impl.log 2>&1; log "soak $impl rc=$?"
-    done )
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode; soak_baxter )
   touch $R/DONE
   exit 0
 fi
