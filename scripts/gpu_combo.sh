@@ -91,9 +91,10 @@ fi
 # kept the average) are restored as done runs; runs 0, 1 and 3 of the plan (PPO-PPO, PPO-LPPO: 3 x 6 M;
 # TD3-TD3 with the average: 3 x 2 M) train side by side; the protocol evaluates all six rows (protocol/), then
 # again with the online actors (protocol_online/, the PPO cells served from the first one's cache); eval.py and
-# studies.snapshots of the new TD3-TD3 row (both actors) run on the CPU afterwards, from its returned policies. Then issue 23's b4k arm (4x the batch in 1/4 of the updates: does it learn as the preset
-# does, at what wall time) trained alone and evaluated, the training speed of b4k beside the preset's and PPO's,
-# the preset's under XLA flags with more CUDA graphs and with none, and b4k with 4x the envs per epoch.
+# studies.snapshots of the new TD3-TD3 row (both actors) run on the CPU afterwards, from its returned policies.
+# Then issue 23's training speed of b4k (4x the batch in 1/4 of the updates) beside the preset's and PPO's, the
+# preset's under XLA flags with more CUDA graphs and with none, b4k with 4x the envs per epoch; last, the b4k arm
+# trained alone and evaluated (does it learn as the preset does, at what wall time).
 if [ "${JOB:-}" = table ]; then
   SIX="ppo-ppo ppo-lppo ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv"
   METHODS="$SIX" RUNS="0 1 3" EXTRA="--actor average" BENCH=0 EVALPY=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
@@ -101,11 +102,12 @@ if [ "${JOB:-}" = table ]; then
     mkdir -p $R/protocol_online && cp -r $R/protocol/evals $R/protocol_online/
     python -m mjx_assist.protocol --robots jaco --methods $SIX --seeds 3 --partners 5 --run-root /tmp/runs \
       --out $R/protocol_online > $R/protocol_online.log 2>&1; log "protocol online rc=$?" )
+  # the speed parts (a few minutes) before the b4k arm's training (3 x 2 M): a lease cut short loses the last
+  ( rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+    cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+    speed td3ppo b4k cmdbuf wide nocmdbuf )
   rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
   ARMS=b4k AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-  speed td3ppo b4k cmdbuf wide nocmdbuf  # in order of need: a lease cut short loses the last
   touch $R/DONE
   exit 0
 fi
