@@ -86,22 +86,25 @@ if [ "${JOB:-}" = advonly ]; then
   exit 0
 fi
 # JOB=table: issue 20's Jaco table with all six methods against the committed partners, twice: the TD3 rows
-# with their averaged actors (--actor average) and with their online actors (the paper's). The committed policies
+# with their online actors (the paper's, first) and with their averaged actors (--actor average). The committed policies
 # (docs/bench/protocol/jaco/policies/: PPO-LPPO-adv, the partners, TD3-LTD3 and TD3-LTD3-adv of JOB=avgab, which
 # kept the average) are restored as done runs; runs 0, 1 and 3 of the plan (PPO-PPO, PPO-LPPO: 3 x 6 M;
-# TD3-TD3 with the average: 3 x 2 M) train side by side; the protocol evaluates all six rows (protocol/), then
-# again with the online actors (protocol_online/, the PPO cells served from the first one's cache); eval.py and
+# TD3-TD3 with the average: 3 x 2 M) train side by side; the protocol evaluates all six rows with the online
+# actors (protocol_online/), then again with the averaged ones (protocol/, the PPO cells from the cache); eval.py and
 # studies.snapshots of the new TD3-TD3 row (both actors) run on the CPU afterwards, from its returned policies.
 # Then issue 23's training speed of b4k (4x the batch in 1/4 of the updates) beside the preset's and PPO's, the
 # preset's under XLA flags with more CUDA graphs and with none, b4k with 4x the envs per epoch; last, the b4k arm
 # trained alone and evaluated (does it learn as the preset does, at what wall time).
 if [ "${JOB:-}" = table ]; then
   SIX="ppo-ppo ppo-lppo ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv"
-  METHODS="$SIX" RUNS="0 1 3" EXTRA="--actor average" BENCH=0 EVALPY=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  METHODS="$SIX" RUNS="0 1 3" EXTRA="--actor average" EVAL=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
   ( cd /tmp/code && export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.75
-    mkdir -p $R/protocol_online && cp -r $R/protocol/evals $R/protocol_online/
-    python -m mjx_assist.protocol --robots jaco --methods $SIX --seeds 3 --partners 5 --run-root /tmp/runs \
-      --out $R/protocol_online > $R/protocol_online.log 2>&1; log "protocol online rc=$?" )
+    P="python -m mjx_assist.protocol --robots jaco --methods $SIX --seeds 3 --partners 5 --run-root /tmp/runs"
+    # the paper's actors first (the -avg runs serve it with their online actors), then the averaged ones,
+    # whose PPO cells come from the first pass's cache
+    T1=$SECONDS; $P --out $R/protocol_online > $R/protocol_online.log 2>&1; log "protocol online rc=$? in $((SECONDS - T1)) s"
+    mkdir -p $R/protocol/evals && cp -r $R/protocol_online/evals/. $R/protocol/evals/
+    T1=$SECONDS; $P --actor average --out $R/protocol > $R/protocol.log 2>&1; log "protocol average rc=$? in $((SECONDS - T1)) s" )
   # the speed parts (a few minutes) before the b4k arm's training (3 x 2 M): a lease cut short loses the last
   ( rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
     cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
