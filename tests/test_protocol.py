@@ -269,6 +269,20 @@ def test_finished_runs_carried_as_their_last_policies_are_reused(first, tmp_path
     assert read(tmp_path / "out" / "table.json")["cells"] == read(first.out / "table.json")["cells"]
 
 
+def test_z_grid_0_evaluates_the_table_columns_alone(first, tmp_path):
+    """--z-grid 0 (a CPU's budget): only the cross-play pairings are evaluated, with the very numbers of the full
+    protocol; no audit or diversity is computed, written or tabulated, and table.md says so."""
+    out = protocol(spec_for(first.root, out_dir=str(tmp_path / "out"), z_grid=0))
+    assert len(out.evaluated) == 48 and all(pathlib.Path(p).name.startswith("pairing-") for p in out.evaluated)
+    assert not (tmp_path / "out" / "audit.json").exists() and not (tmp_path / "out" / "diversity.json").exists()
+    table, full = read(tmp_path / "out" / "table.json"), read(first.out / "table.json")
+    assert table["cells"] == full["cells"] and table["ordering"] == full["ordering"]
+    assert table["z_audit"] is False and full["z_audit"] is True and table["audit"] == table["diversity"] == {}
+    md = (tmp_path / "out" / "table.md").read_text()
+    assert "not evaluated (`--z-grid 0`)" in md and "Worst-case style" not in md and "Diversity" not in md
+    assert "Worst-case style" in (first.out / "table.md").read_text()
+
+
 def test_an_interrupted_training_resumes_and_dirs_are_reused(tmp_path):
     spec = spec_for(tmp_path, methods=("ppo-ppo",))
     with pytest.raises(Interrupt):
@@ -498,6 +512,7 @@ def test_head_pose_at_the_first_food_arrival():
     (["--partners", "0"], "partners must be an integer of at least 1, got 0"),
     (["--partner-seed", "3", "--seed", "3"], "the partner population needs its own base seed"),
     (["--episodes", "0"], "episodes must be an integer of at least 1"),
+    (["--z-grid", "1"], "the z grid needs at least 2 points per dimension (0: no z audit), got 1"),
     (["--partner-steps", "0"], "partner steps must be an integer of at least 1, got 0"),
     (["--impl", "cuda"], "unknown impl 'cuda'; valid: jax, warp"),
     (["--actor", "best"], "unknown actor 'best'; valid: online, average"),

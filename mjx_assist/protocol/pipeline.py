@@ -83,7 +83,8 @@ def _evaluate_robot(spec, robot, plan, env, cache, figures_on, renderer, log):
     partner_run = next(r for r in plan if r.robot == robot and r.role == PARTNER)
     pop = crossplay.Population(robot, runs, LoadedRun(partner_run.dir, env=env), spec.partner_label)
     trained = {str(run.dir): int(run.meta["env_steps"]) for run in (*runs.values(), pop.partners)}
-    latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0}
+    # the latent methods whose styles are evaluated (z audit, diversity); none under z_grid 0
+    latent = {m: run for m, run in runs.items() if run.learners["human"].latent_dim > 0 and spec.z_grid}
     name, behaviour = behaviour_fn(env)
     engine = Engine(env, spec.episodes, behaviour=behaviour, chunk_envs=spec.chunk_envs)
     E, seed = spec.episodes, spec.eval_seed
@@ -128,23 +129,27 @@ def _write_tables(spec, plan, steps, parts, outputs) -> dict:
     table = report.build_table(matrices, spec.methods, partner, runs_info, spec.bootstrap_reps, spec.eval_seed)
     table["td3_actor"] = {"actor": spec.actor,
                           "average_polyak": spec.average_polyak if spec.actor == "average" else None}
+    table["z_audit"] = bool(spec.z_grid)
     table["diversity"] = {r: {m: {k: d[k] for k in ("behaviour", "diversity", "diversity_std", "within", "per_seed")}
                               for m, d in per.items()} for r, per in diversity.items()}
     table["audit"] = {r: {"worst": {m: {"z": a["worst"]["z"], "return": a["worst"]["return"],
                                         "worst_case": a["worst_case"]} for m, a in au["runs"].items()},
                           "comparisons": au["comparisons"]} for r, au in audits.items()}
+    if not spec.z_grid:  # nothing was audited: no per-robot placeholders
+        table["audit"], table["diversity"] = {}, {}
     files = {
         "plan.json": {"partners": spec.partner_label, "runs": [{**info, "status_at_start": r.status}
                                                                for info, r in zip(runs_info, plan)]},
         "table.json": table,
         "crossplay.json": {"partners": spec.partner_label, "matrices": matrices},
-        "audit.json": {"partners": spec.partner_label, "robots": audits},
-        "diversity.json": {"partners": spec.partner_label, "robots": diversity},
+        **({"audit.json": {"partners": spec.partner_label, "robots": audits},
+            "diversity.json": {"partners": spec.partner_label, "robots": diversity}} if spec.z_grid else {}),
     }
     for name, obj in files.items():
         write_json(out / name, obj)
         outputs[name] = out / name
-    write_text(out / "table.md", report.markdown(table, diversity, audits))
+    write_text(out / "table.md", report.markdown(table, diversity, audits) if spec.z_grid else
+               report.markdown(table, None, None))
     outputs["table.md"] = out / "table.md"
     return table
 

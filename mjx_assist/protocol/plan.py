@@ -196,7 +196,8 @@ def describe(plan: list[PlannedRun]) -> str:
 def describe_evaluations(spec: ProtocolSpec) -> str:
     rows = len(spec.methods) * spec.seeds
     per_robot = rows * (rows + spec.partners) if spec.matrix == "full" else rows * (1 + spec.partners)
+    styles = (f", and per seed of each latent method a {spec.z_grid}^d z grid and the corner styles x "
+              f"{spec.episodes} episodes" if spec.z_grid else " (no z audit nor diversity: --z-grid 0)")
     return (f"protocol: evaluations ({spec.matrix} matrix): {per_robot * len(spec.robots)} caregiver-receiver "
-            f"pairings x {spec.episodes} episodes, and per seed of each latent method a {spec.z_grid}^d z grid and "
-            f"the corner styles x {spec.episodes} episodes, one evaluation program per robot; cached under "
+            f"pairings x {spec.episodes} episodes{styles}, one evaluation program per robot; cached under "
             f"{spec.out / 'evals'}")

@@ -41,7 +41,8 @@ class ProtocolSpec:
     eval_seed: int = 0
     """Seed of the evaluation episodes' start states and styles."""
     z_grid: int = 9
-    """Points per latent dimension of the worst-case-z audit's grid over [-1, 1]^d."""
+    """Points per latent dimension of the worst-case-z audit's grid over [-1, 1]^d; 0: no z audit and no
+    diversity, only the table's columns (a sixth of a latent method's episodes: what a CPU can afford)."""
     z_corner: float = 0.9
     """The diversity measure's and the figures' styles: the corners (±z_corner, ..., ±z_corner)."""
     matrix: str = "table"
@@ -76,7 +77,8 @@ class ProtocolSpec:
         _check(0 < self.average_polyak < 1, f"the average's polyak must be in (0, 1), got {self.average_polyak}")
         _check(isinstance(self.chunk_envs, int) and self.chunk_envs >= 1,
                f"chunk envs must be an integer of at least 1, got {self.chunk_envs!r}")
-        _check(self.z_grid >= 2, f"the z grid needs at least 2 points per dimension, got {self.z_grid}")
+        _check(self.z_grid == 0 or self.z_grid >= 2,
+               f"the z grid needs at least 2 points per dimension (0: no z audit), got {self.z_grid}")
         _check(0 < self.z_corner <= 1, f"the corner style must be in (0, 1], got {self.z_corner}")
         # equal base seeds would give the partners the very seeds (keys) of the caregivers' runs
         _check(self.partner_seed != self.seed,
