@@ -12,6 +12,8 @@ done
 case "${1:-}" in
   start)
     rm -rf /tmp/whl && cp -r .whl /tmp/whl || exit 1
+    # the wheels a staging call brought (gpu_prepare.sh's .whl0: they did not fit beside the checkout)
+    if [ -d /tmp/whl0 ]; then cp /tmp/whl0/*.whl /tmp/whl/ || exit 1; fi
     python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upgrade --target /tmp/site /tmp/whl/*.whl || exit 1
     setsid nohup bash "/tmp/whl/$(basename "$2")" > "$res/queue.out" 2>&1 < /dev/null &
     w=$3 ;;

@@ -4,13 +4,18 @@
 # checks that call 1 (carry .whl) fits a device call's 64 MiB, the checkout's own files included, and that
 # warp-lang's two parts are at hand. Runs that do not fit beside the wheels go to .runs/ instead: a later call
 # carries it (carry [".runs"]), and gpu_lease.sh adds them to the job's runs (before its protocol stage reads them).
+# When the checkout (its committed policies) grows so that even the wheels alone do not fit beside it, the largest
+# wheels go to .whl0/, which a staging call carries first (carry [".whl0"], command `cp -r .whl0 /tmp/whl0`);
+# gpu_lease.sh start adds them to the install.
 #   bash scripts/gpu_prepare.sh [POL_TGZ ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 die() { echo "gpu_prepare.sh: $*" >&2; exit 1; }
 [ -d .whl ] || die "no .whl: build it with ../shared/scripts/gpu-wheelhouse.sh .whl"
 for t in "$@"; do [ -f "$t" ] || die "no such file: $t"; done
-grep -qx '/.runs/' .git/info/exclude 2>/dev/null || echo '/.runs/' >> .git/info/exclude
+for d in /.runs/ /.whl0/; do grep -qx "$d" .git/info/exclude 2>/dev/null || echo "$d" >> .git/info/exclude; done
+# wheels staged in .whl0 by an earlier preparation come back first, then are set aside again if need be
+if [ -d .whl0 ]; then mv .whl0/*.whl .whl/ 2>/dev/null || true; rm -rf .whl0; fi
 cp scripts/gpu_*.sh .whl/
 rm -rf .whl/warpcode && mkdir -p .whl/warpcode
 git archive HEAD mjx_assist assets pyproject.toml train.py eval.py | tar -x -C .whl/warpcode
@@ -19,6 +24,11 @@ limit=$((64 * 1048576))
 # (one du over the whole list: xargs could split it and leave only its last part's total; a tracked file missing
 # from the checkout does not travel and is skipped)
 tree=$(git ls-files -z --cached --others --exclude-standard | { du -cb --files0-from=- 2>/dev/null || true; } | tail -1 | cut -f1)
+# the largest wheels to .whl0 (a staging call) until call 1 fits with 4 MiB spare for runs
+while [ $(( $(du -sb .whl | cut -f1) + tree )) -ge $((limit - 4 * 1048576)) ]; do
+  w=$(ls -S .whl/*.whl 2>/dev/null | head -1); [ -n "$w" ] || die "the checkout alone leaves no room for the wheels"
+  mkdir -p .whl0 && mv "$w" .whl0/
+done
 if [ $# -gt 0 ]; then
   rm -rf .whl/runs .runs && mkdir -p .whl/runs
   # smallest first into .whl/runs while call 1 fits (2 MiB kept spare), the rest into .runs/
@@ -34,6 +44,11 @@ size=$(du -sb .whl | cut -f1)
 echo "runs carried by call 1 (.whl/runs): $(ls .whl/runs 2>/dev/null | tr '\n' ' ')"
 echo "call 1 carries .whl: $((size / 1048576)) MiB, with the checkout $(( (size + tree) / 1048576 )) MiB"
 [ $((size + tree)) -lt "$limit" ] || die ".whl and the checkout are over 64 MiB: carry fewer runs"
+if [ -d .whl0 ]; then
+  s0=$(du -sb .whl0 | cut -f1)
+  echo "call 0 (before call 1) carries .whl0: $(ls .whl0 | tr '\n' ' ')($(( (s0 + tree) / 1048576 )) MiB with the checkout); command: cp -r .whl0 /tmp/whl0"
+  [ $((s0 + tree)) -lt "$limit" ] || die ".whl0 and the checkout are over 64 MiB"
+fi
 if [ -d .runs ]; then
   r=$(du -sb .runs | cut -f1)
   echo "runs for a later call (carry [\".runs\"]): $(ls .runs | tr '\n' ' ')($(( (r + tree) / 1048576 )) MiB with the checkout)"
