@@ -95,6 +95,10 @@ fi
 # Then issue 23's training speed of b4k (4x the batch in 1/4 of the updates) beside the preset's and PPO's, the
 # preset's under XLA flags with more CUDA graphs and with none, b4k with 4x the envs per epoch; last, the b4k arm
 # trained alone and evaluated (does it learn as the preset does, at what wall time).
+# Since 2026-12-22 all seven runs are committed (the three of that day's lease too), so the training stage
+# finds them done and the lease goes to the protocol with its z audits and diversity (about 4 GPU-minutes),
+# the speed parts and b4k. The checkout then leaves no room for the mujoco wheel in call 1: gpu_prepare.sh
+# stages it in .whl0, carried by a call 0 (`cp -r .whl0 /tmp/whl0`) just before call 1.
 if [ "${JOB:-}" = table ]; then
   SIX="ppo-ppo ppo-lppo ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv"
   METHODS="$SIX" RUNS="0 1 3" EXTRA="--actor average" EVAL=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
