@@ -40,8 +40,8 @@ def parse(argv=None):
     p.add_argument("--out", help="output dir (default RUN_ROOT/protocol)")
     p.add_argument("--episodes", type=int, default=10, help="deterministic episodes per pairing (default 10)")
     p.add_argument("--eval-seed", type=int, default=0, help="seed of the evaluation episodes")
-    p.add_argument("--z-grid", type=int, default=9, help="points per latent dimension of the z audit (default 9; 0: no z audit and no "
-                   "diversity, only the table's columns)")
+    p.add_argument("--z-grid", type=int, default=9, help="points per latent dimension of the z audit (default 9; "
+                   "0: no z audit and no diversity, only the table's columns)")
     p.add_argument("--matrix", default="table", help="cross-play cells: table (own receiver and partners, what the "
                    "table reads; default) or full (also every method's receivers: the population heatmap)")
     p.add_argument("--chunk-envs", type=int, default=CHUNK_ENVS,

@@ -122,7 +122,9 @@ def _evaluate_robot(spec, robot, plan, env, cache, figures_on, renderer, log):
 def _write_tables(spec, plan, steps, parts, outputs) -> dict:
     """table.json / table.md and the JSON of every part, for the robots evaluated so far; returns the table."""
     out = spec.out
-    matrices, audits, diversity = parts["matrices"], parts["audits"], parts["diversity"]
+    matrices = parts["matrices"]
+    # under z_grid 0 nothing was audited: no per-robot placeholders in the table, no audit or diversity file
+    audits, diversity = (parts["audits"], parts["diversity"]) if spec.z_grid else ({}, {})
     partner = {"label": spec.partner_label, "method": spec.partner_method, "seeds": spec.partners,
                "seed": spec.partner_seed, "steps": spec.partner_total_steps, "paper_method": PAPER_PARTNERS}
     runs_info = [_run_info(r, steps) for r in plan]
@@ -135,8 +137,6 @@ def _write_tables(spec, plan, steps, parts, outputs) -> dict:
     table["audit"] = {r: {"worst": {m: {"z": a["worst"]["z"], "return": a["worst"]["return"],
                                         "worst_case": a["worst_case"]} for m, a in au["runs"].items()},
                           "comparisons": au["comparisons"]} for r, au in audits.items()}
-    if not spec.z_grid:  # nothing was audited: no per-robot placeholders
-        table["audit"], table["diversity"] = {}, {}
     files = {
         "plan.json": {"partners": spec.partner_label, "runs": [{**info, "status_at_start": r.status}
                                                                for info, r in zip(runs_info, plan)]},
@@ -148,8 +148,7 @@ def _write_tables(spec, plan, steps, parts, outputs) -> dict:
     for name, obj in files.items():
         write_json(out / name, obj)
         outputs[name] = out / name
-    write_text(out / "table.md", report.markdown(table, diversity, audits) if spec.z_grid else
-               report.markdown(table, None, None))
+    write_text(out / "table.md", report.markdown(table, diversity, audits))
     outputs["table.md"] = out / "table.md"
     return table
 

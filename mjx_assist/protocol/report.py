@@ -177,7 +177,7 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
             for r, c in comparisons:
                 lines.append(f"| {r} | {c['adversarial']} vs {c['uniform']} | {c['verdict']} |")
     if table.get("z_audit") is False:
-        lines += ["", "The z audit and the diversity of the latent receivers were not evaluated (`--z-grid 0`)."]
+        lines += ["", "The latent receivers' z audit and diversity were not evaluated (`--z-grid 0`)."]
     lines += ["", "## Runs", "", "| role | robot | method | physics | seeds | env steps per seed (checkpoint evaluated) "
               "| run dir |", "|---|---|---|---|---|---|---|"]
     for run in table["runs"]:
