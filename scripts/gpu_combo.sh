@@ -6,7 +6,7 @@
 # training finishes in the rest; a run cut off is trained again by a later lease).
 # Copy the job files and this one to .whl/ (the code to benchmark in .whl/warpcode; scripts/gpu_prepare.sh does
 # both and checks the size) and start with
-#   bash .whl/gpu_lease.sh start .whl/gpu_combo.sh 5   (then the calls gpu_impl_bench.sh names: .wp/w1 .. .wp/w3)
+#   bash .whl/gpu_lease.sh start .whl/gpu_combo.sh 5   (then the calls gpu_impl_bench.sh names: .wp/w1 .. .wp/w4)
 # JOB=td3ab: issue 23's TD3 A/B (gpu_td3_ab.sh) instead of training the protocol's runs, then the benchmark,
 # then the protocol on its TD3-TD3 and TD3-LTD3 rows, which the A/B's preset and ltd3 arms are (carry the
 # partners' policies in .whl/runs/: docs/robustness.md says where git keeps them), with only the per-pairing
@@ -122,7 +122,7 @@ fi
 # soak on both backends (are the deep contacts Warp's or the scene's), where Warp's time goes (studies/
 # warp_profile.py: its own step, mjx.step, the env, and its event trace), TD3-TD3's training speed on both, the
 # other robots' env speed on both (JAX at 16 384, Warp at 16 384 and 65 536), then Jaco's --variant costs on
-# Warp. Needs warp-lang: calls 2-4 carry .wp/w1 .. .wp/w3 (gpu_impl_bench.sh's header). About 20 minutes.
+# Warp. Needs warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 (gpu_impl_bench.sh's header). About 20 minutes.
 if [ "${JOB:-}" = warp22 ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1

@@ -5,9 +5,9 @@
 # Copy to .whl/ with the wheelhouse and a copy of the code to benchmark in .whl/warpcode (code only, the call's
 # 64 MiB: git archive HEAD mjx_assist assets pyproject.toml train.py eval.py | tar -x -C .whl/warpcode), then:
 #   call 1 (carry .whl):   [SHORT=1] bash .whl/gpu_lease.sh start .whl/gpu_impl_bench.sh 5
-#   calls 2 and 3 (carry .wp/w1, then .wp/w2): bash /tmp/whl/gpu_lease.sh wait 1   (.wp: warp-parts.sh .wp, then
-#   gpu_prepare.sh splits its two parts in three: with the checkout, one of 58 MB no longer fits a call)
-#   call 4 (carry .wp/w3): bash /tmp/whl/gpu_lease.sh wait 540, and then calls without carry
+#   calls 2 to 4 (carry .wp/w1, .wp/w2, .wp/w3): bash /tmp/whl/gpu_lease.sh wait 1   (.wp: warp-parts.sh .wp, then
+#   gpu_prepare.sh splits its two parts in four: with the checkout, one of 58 MB no longer fits a call)
+#   call 5 (carry .wp/w4): bash /tmp/whl/gpu_lease.sh wait 540, and then calls without carry
 set -u
 LIVE=$PWD
 R=/tmp/res; mkdir -p $R

@@ -2,11 +2,11 @@
 # gpu-lease.sh (shared/scripts) that also returns the runs' policies: after every call, the newest checkpoint of
 # each run under /tmp/runs without its training state (what evaluation reads), one $OUT/pol-<run>.tgz per run.
 # What a call carries is copied to /tmp at once, where it outlives the call: .whl to /tmp/whl (the job files, the
-# wheels, warpcode, runs) and warp-lang's parts (.wp/w1/part .. .wp/w3/part, gpu_prepare.sh) to /tmp/wp/w1.part ... On
+# wheels, warpcode, runs) and warp-lang's parts (.wp/w1/part .. .wp/w4/part, gpu_prepare.sh) to /tmp/wp/w1.part ... On
 # 2026-12-21 the parts carried by calls 2 and 3 were gone from the checkout when the job looked for them.
 set -u
 res=/tmp/res; mkdir -p "$res" /tmp/wp
-for p in w1 w2 w3; do
+for p in w1 w2 w3 w4; do
   [ -f ".wp/$p/part" ] && cp ".wp/$p/part" "/tmp/wp/$p.tmp" && mv "/tmp/wp/$p.tmp" "/tmp/wp/$p.part"
 done
 case "${1:-}" in

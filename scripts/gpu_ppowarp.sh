@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Issue 22's Warp arm: PPO-LPPO-adv on Jaco (3 seeds, 6 M, the protocol's config but --impl warp), trained
 # and then evaluated by eval.py (10 deterministic episodes per seed) into /tmp/res/ab/ppowarp/. Run by
-# gpu_combo.sh's jobs from the code snapshot /tmp/whl/warpcode, warp-lang from the parts calls 2 and 3 carry.
+# gpu_combo.sh's jobs from the code snapshot /tmp/whl/warpcode, warp-lang from the parts calls 2 to 5 carry.
 R=/tmp/res; A=$R/ab/ppowarp; mkdir -p $A
 mkdir $A/started 2>/dev/null || exit 0  # once per lease (a wait call may start it early, by hand)
 log() { echo "$(date +%T) $*" >> $R/queue.log; }

@@ -54,14 +54,15 @@ if [ -d .runs ]; then
   echo "runs for a later call (carry [\".runs\"]): $(ls .runs | tr '\n' ' ')($(( (r + tree) / 1048576 )) MiB with the checkout)"
   [ $((r + tree)) -lt "$limit" ] || die ".runs and the checkout are over 64 MiB"
 fi
-# warp-lang's two parts (58 MB each) no longer fit a call beside the checkout: three of 40 MB, one per call
-if [ -f .wp/p1/part ] && [ -f .wp/p2/part ] && [ ! -f .wp/w3/part ]; then
-  rm -rf .wp/w1 .wp/w2 .wp/w3 .wp/split && mkdir -p .wp/split
-  cat .wp/p1/part .wp/p2/part | split -b 40000000 -d - .wp/split/part
-  for i in 1 2 3; do mkdir -p .wp/w$i && mv .wp/split/part0$((i - 1)) .wp/w$i/part; done
+# warp-lang's two parts (58 MB each) no longer fit a call beside the checkout: four of 30 MB, one per call
+# (three of 40 MB left 3 MiB beside the 23 MiB checkout of 2026-12-22, which then grew by the protocol's outputs)
+if [ -f .wp/p1/part ] && [ -f .wp/p2/part ] && [ ! -f .wp/w4/part ]; then
+  rm -rf .wp/w1 .wp/w2 .wp/w3 .wp/w4 .wp/split && mkdir -p .wp/split
+  cat .wp/p1/part .wp/p2/part | split -b 30000000 -d - .wp/split/part
+  for i in 1 2 3 4; do mkdir -p .wp/w$i && mv .wp/split/part0$((i - 1)) .wp/w$i/part; done
   rmdir .wp/split
 fi
-for p in w1 w2 w3; do
+for p in w1 w2 w3 w4; do
   if [ -f ".wp/$p/part" ]; then
     [ $(( $(stat -c %s ".wp/$p/part") + tree )) -lt "$limit" ] || die ".wp/$p and the checkout are over 64 MiB"
   else

@@ -5,7 +5,7 @@
 # td3-td3 partners', side by side, one process each on one GPU, then the protocol (evaluation, tables), eval.py
 # on the partners, then the evaluation benchmark.
 # RUNS, EVAL=0, BENCH=0 and EXTRA shorten it (below); IMPL=warp trains and evaluates on MuJoCo Warp (then carry
-# .wp/w1, .wp/w2, .wp/w3 in the next three calls, as gpu_impl_bench.sh's header says); runs that an earlier lease finished come back in as
+# .wp/w1 .. .wp/w4 in the next four calls, as gpu_impl_bench.sh's header says); runs that an earlier lease finished come back in as
 # .whl/runs/pol-<run>.tgz. Results under /tmp/res. The code runs from a snapshot
 # (/tmp/code) taken at the start, so later calls that copy a changed checkout do not touch it; at the end,
 # scripts/gpu_after.sh of the then-current checkout runs if it exists (a second job for the same lease).
