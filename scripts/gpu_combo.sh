@@ -49,9 +49,29 @@ speed() {
       # b4k's updates with 4x the envs in 1/4 the steps per epoch (the same transitions): a wider env batch
       wide) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
         > $R/bench_train_wide.log 2>&1 ;;
+      # wide with half and a quarter of its updates (gpu_td3_ab.sh's wide64 and wide128 arms)
+      wide64) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        > $R/bench_train_wide64.log 2>&1 ;;
+      wide128) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 \
+        > $R/bench_train_wide128.log 2>&1 ;;
+      ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
     esac
     log "bench_train $part rc=$?"
   done
+}
+# speed's parts compiled all at once, each in its own process, into one persistent cache (bench_train's
+# docstring: compiling is single-threaded and the host has 16 cores), then timed one at a time as speed does,
+# each loading its program from the cache: about 100 s of compile a part saved. Their compile_s is then the
+# cache's load time, not a compile.
+speed_cached() {
+  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  local part
+  for part; do
+    ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 speed $part ) &
+  done
+  wait
+  log "speed_cached: compiled $*"
+  speed "$@"
 }
 # issue 22: Baxter's 10^7-step soak on both backends (are its deep contacts Warp's or the scene's: the soak names
 # their geom pairs); run where warp-lang is on PYTHONPATH (gpu_warp.sh)
@@ -118,6 +138,24 @@ if [ "${JOB:-}" = table ]; then
   touch $R/DONE
   exit 0
 fi
+# JOB=next: the lease after 2026-12-22's. Issue 23's wall-time target first: TD3-TD3 with 4 096 envs x 2 steps
+# per epoch and batch 4 096 at ~128, 64 and 32 draws per transition (gpu_td3_ab.sh's wide, wide64, wide128),
+# 3 seeds x 2 M each, side by side, each evaluated by eval.py; beside them Baxter's 10^7-step soak on both
+# backends (issue 22; not a speed figure). Then the same-card training speed of those three and of the
+# preset and PPO-LPPO-adv, compiled at once (speed_cached); then what JOB=warp22 lists after its soak.
+# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 (gpu_warp.sh waits 3 minutes for them).
+if [ "${JOB:-}" = next ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode \
+      PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.15; soak_baxter ) &
+  ARMS="wide wide64 wide128" AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  wait  # the soak
+  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+    speed_cached td3ppo wide wide64 wide128 )
+  NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  exit 0
+fi
 # JOB=warp22: what issue 22 still lacks, in the order that decides the default backend first: Baxter's 10^7-step
 # soak on both backends (are the deep contacts Warp's or the scene's), where Warp's time goes (studies/
 # warp_profile.py: its own step, mjx.step, the env, and its event trace), TD3-TD3's training speed on both, the
@@ -127,7 +165,7 @@ if [ "${JOB:-}" = warp22 ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1
   ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    soak_baxter
+    [ -n "${NO_SOAK:-}" ] || soak_baxter
     # where Warp's time goes (issue 22's 300k target): Warp's own step, mjx.step, the env; Warp's event trace
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco \
       --batch 8192 32768 65536 --trace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1

@@ -27,6 +27,11 @@ declare -A FLAGS=(
   [wide4k]="$J --method td3-td3 --num-envs 4096"              # 4x the envs, same update ratio
   [b4k]="$J --method td3-td3 --batch-size 4096 --update-ratio 0.03125"  # 4x the batch, 1/4 the updates: the
                                                             # same ~128 draws per transition in 256 steps, not 1 024
+  # b4k's updates with 4x the envs per epoch in 1/4 the steps (the same 8 192 transitions a seed), then with
+  # half and a quarter of its updates: ~128, 64 and 32 draws per transition (issue 23's wall-time target)
+  [wide]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125"
+  [wide64]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625"
+  [wide128]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125"
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
   [ppowarp]="$J --method ppo-lppo-adv --impl warp"            # issue 22: PPO-LPPO-adv (6 M) on MuJoCo Warp,
