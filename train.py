@@ -25,7 +25,9 @@ from mjx_assist.training.checkpoint import read_config
 from mjx_assist.training.run_log import ProgressBar
 
 STARTS = ("staggered", "lockstep")
-TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size")
+TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size",
+             "pi_lr", "q_lr", "info_every", "info_lr")
+LTD3_FLAGS = ("info_every", "info_lr")
 
 
 def parse(argv=None):
@@ -51,6 +53,10 @@ def parse(argv=None):
     td3.add_argument("--start-steps", type=int, help="env steps per seed with uniform random actions first")
     td3.add_argument("--update-after", type=int, help="transitions in the buffer before the first update")
     td3.add_argument("--replay-size", type=int, help="replay capacity per agent and seed")
+    td3.add_argument("--pi-lr", type=float, help="Adam learning rate of the actors (Spinning Up's 1e-3)")
+    td3.add_argument("--q-lr", type=float, help="Adam learning rate of the twin critics (Spinning Up's 1e-3)")
+    td3.add_argument("--info-every", type=int, help="LTD3: gradient updates between information steps (the paper's 5)")
+    td3.add_argument("--info-lr", type=float, help="LTD3: Adam learning rate of the information step (3e-4)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num-seeds", type=int, help="seeds trained together (vmapped); default 1")
     p.add_argument("--total-steps", type=int, help="env steps per seed; default 6,000,000")
@@ -115,6 +121,8 @@ def parse(argv=None):
         if td3:
             if not METHODS[args.method].off_policy:
                 p.error(f"--{next(iter(td3)).replace('_', '-')} applies to the TD3 methods, not {args.method}")
+            if METHODS[args.method].human != "ltd3" and (info := [k for k in LTD3_FLAGS if k in td3]):
+                p.error(f"--{info[0].replace('_', '-')} applies to an LTD3 receiver, not {args.method}")
             cfg = dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, **td3))
         return cfg, False, args
     except ValueError as e:

@@ -12,9 +12,12 @@ while [ $# -ge 2 ]; do
   name=$1 flags=$2; shift 2
   mkdir -p "$OUT/$name"
   mkdir -p "/tmp/logs/$name"
+  # a latent receiver's run is evaluated with its corner styles' diversity too (eval.py --diversity)
+  div=; case " $flags " in *-lppo*|*-ltd3*) div=--diversity ;; esac
   ( python train.py $flags --run-dir "/tmp/runs/$name" > "/tmp/logs/$name/train.log" 2>&1
     cp "/tmp/runs/$name/metrics.csv" "/tmp/runs/$name/config.json" "$OUT/$name/"
-    python eval.py --checkpoint "/tmp/runs/$name" --episodes 10 --json "$OUT/$name/eval.json" > "/tmp/logs/$name/eval.log" 2>&1
+    python eval.py --checkpoint "/tmp/runs/$name" --episodes 10 $div --json "$OUT/$name/eval.json" \
+      > "/tmp/logs/$name/eval.log" 2>&1
   ) &
   pids+=($!)
 done

@@ -140,7 +140,9 @@ if [ "${JOB:-}" = table ]; then
 fi
 # JOB=next: the lease after 2026-12-22's. Issue 23's wall-time target first: TD3-TD3 with 4 096 envs x 2 steps
 # per epoch and batch 4 096 at ~128, 64 and 32 draws per transition (gpu_td3_ab.sh's wide, wide64, wide128),
-# 3 seeds x 2 M each, side by side, each evaluated by eval.py; beside them Baxter's 10^7-step soak on both
+# 3 seeds x 2 M each, and TD3-LTD3 with a stronger information step (ltd3info: are its styles more diverse?),
+# side by side, each evaluated by eval.py (diversity: on the CPU, eval.py --diversity, from the returned
+# policies); beside them Baxter's 10^7-step soak on both
 # backends (issue 22; not a speed figure). Then the same-card training speed of those three and of the
 # preset and PPO-LPPO-adv, compiled at once (speed_cached); then what JOB=warp22 lists after its soak.
 # warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 (gpu_warp.sh waits 3 minutes for them).
@@ -149,7 +151,7 @@ if [ "${JOB:-}" = next ]; then
   nvidia-smi > $R/nvidia-smi.txt 2>&1
   ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode \
       PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.15; soak_baxter ) &
-  ARMS="wide wide64 wide128" AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  ARMS="wide wide64 wide128 ltd3info" AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   wait  # the soak
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed_cached td3ppo wide wide64 wide128 )

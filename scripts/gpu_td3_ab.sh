@@ -33,6 +33,10 @@ declare -A FLAGS=(
   [wide64]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625"
   [wide128]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125"
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
+  # TD3-LTD3 with the information step as strong beside the actor's as in the LTD3 reference code (there
+  # both at 3e-4, every 4th and 2nd update: half; the preset's 3e-4 every 5th against 1e-3 every 2nd: 0.12):
+  # do its receiver's styles then differ (the protocol's diversity: 0.26 rad, PPO-LPPO's 1.74)?
+  [ltd3info]="$J --method td3-ltd3 --info-lr 1e-3 --info-every 4"
   [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
   [ppowarp]="$J --method ppo-lppo-adv --impl warp"            # issue 22: PPO-LPPO-adv (6 M) on MuJoCo Warp,
                                                             # against the protocol's JAX run of it

@@ -37,6 +37,8 @@ def test_default_job_zero_policy(tmp_path):
         (("mjx_assist.studies.rollout", "--envs", "0"), "--envs must be at least 1"),
         (("mjx_assist.studies.rollout", "--noise", "0.3"), "--noise must be at least 0, and only the feeder takes it"),
         (("mjx_assist.studies.render", "--robot", "kuka"), "unknown robot 'kuka'"),
+        (("mjx_assist.evaluation.cli", "--checkpoint", "r", "--diversity", "2"),
+         "--diversity takes a corner in (0, 1], got 2.0"),
     ],
 )
 def test_bad_arguments_one_line_error(args, message, capsys):

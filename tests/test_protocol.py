@@ -474,6 +474,31 @@ def test_diversity_of_a_known_receiver(tmp_path):
     assert result["per_seed"][1]["diversity"] == pytest.approx(0.0, abs=1e-6)  # a receiver blind to z
 
 
+def test_eval_diversity_is_the_protocols_measure(tmp_path, monkeypatch):
+    """eval.py --diversity: each caregiver with its own receiver at the corner styles, in the program of its
+    table pairings; the spread is the known one, on the protocol's start states; no latent receiver: an error."""
+    from mjx_assist.evaluation import cli as eval_cli
+
+    w = 0.5
+    runs = {"lppo": fake_run(tmp_path, "ppo-lppo", [w, 0.0], np.zeros((2, 2)))}
+    monkeypatch.setattr(eval_cli, "LoadedRun", lambda d, env=None, **kw: runs[str(d)])
+    (summary,) = eval_cli.evaluate_matrix(["lppo"], episodes=3, diversity=0.9)
+    d, side = summary["diversity"], 1.8 * w
+    np.testing.assert_allclose(d["styles"], [[-0.9, -0.9], [-0.9, 0.9], [0.9, -0.9], [0.9, 0.9]], rtol=1e-6)
+    assert d["per_seed"][0]["diversity"] == pytest.approx((4 * side + 2 * side * math.sqrt(2)) / 6, rel=1e-5)
+    assert d["per_seed"][1]["diversity"] == pytest.approx(0.0, abs=1e-6)  # a receiver blind to z
+    assert d["diversity"] == pytest.approx(d["per_seed"][0]["diversity"] / 2, rel=1e-6)
+    protocol = diversity_run(ResultCache(tmp_path / "out"), runs["lppo"], 0.9, 3)
+    assert d["per_seed"] == protocol["per_seed"]
+    # the table pairing's own numbers: the receiver at styles drawn per episode, unchanged by --diversity
+    (plain,) = eval_cli.evaluate_matrix(["lppo"], episodes=3)
+    assert "diversity" not in plain and plain["mean"] == summary["mean"]
+    runs["ppo"] = types.SimpleNamespace(**{**vars(runs["lppo"]), "learners": {"robot": Caregiver(),
+                                                                                "human": Caregiver()}})
+    with pytest.raises(ValueError, match="--diversity needs a latent receiver"):
+        eval_cli.evaluate_matrix(["ppo"], episodes=3, diversity=0.9)
+
+
 @struct.dataclass
 class Data:
     qpos: jax.Array
@@ -656,7 +681,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     text = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
-    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "ltd3", "ltd3adv", "ppowarp"}
+    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
+                         "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -668,6 +694,15 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     b4k, preset = cfgs["b4k"], cfgs["preset"]  # the same draws per transition as the preset in 1/4 the steps
     assert (b4k.td3.batch_size, b4k.updates_per_epoch) == (4096, 256)
     assert b4k.td3.batch_size * b4k.updates_per_epoch == preset.td3.batch_size * preset.updates_per_epoch
+    # the wide arms: the preset's transitions per epoch in 2 steps of 4x the envs, at ~128, 64 and 32 draws each
+    for name, draws in (("wide", 128), ("wide64", 64), ("wide128", 32)):
+        w = cfgs[name]
+        assert (w.run.num_envs, w.run.steps_per_env, w.steps_per_epoch) == (4096, 2, preset.steps_per_epoch)
+        assert w.td3.batch_size * w.updates_per_epoch == draws * w.steps_per_epoch
+    # ltd3info: TD3-LTD3 but for the information step's pace, half the actor's as in the LTD3 reference code
+    info, ltd3 = cfgs["ltd3info"].td3, cfgs["ltd3"].td3
+    assert dataclasses.replace(info, info_lr=ltd3.info_lr, info_every=ltd3.info_every) == ltd3
+    assert (info.info_lr / info.info_every) / (info.pi_lr / info.policy_delay) == 0.5
     # ppowarp is the protocol's PPO-LPPO-adv run but for the physics backend (its Warp-vs-JAX comparison)
     _, ppo_spec, ppo_base, _ = cli.parse(["--robots", "jaco", "--methods", "ppo-lppo-adv", "--seeds", "3",
                                           "--run-root", str(tmp_path)])
@@ -675,7 +710,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     as_jax = dataclasses.replace(warp, env=dataclasses.replace(warp.env, impl="jax"))
     assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
-                     "wide4k": [], "b4k": [], "ppowarp": []}
+                     "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "ltd3info": [], "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])

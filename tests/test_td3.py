@@ -507,6 +507,18 @@ def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
     # the A/B's faster-target arm: --polyak sets τ alone, the fast preset's batch and ratio stay
     t = cli.parse(["--method", "td3-td3", "--polyak", "0.95", "--update-ratio", "0.125"])[0].td3
     assert (t.polyak, t.update_ratio, t.batch_size) == (0.95, 0.125, 1024)
+    # the learning rates and LTD3's information step; the information flags need an LTD3 receiver
+    t = cli.parse(["--method", "td3-ltd3", "--pi-lr", "3e-4", "--q-lr", "3e-4", "--info-every", "4",
+                   "--info-lr", "1e-3"])[0].td3
+    assert (t.pi_lr, t.q_lr, t.info_every, t.info_lr, t.batch_size) == (3e-4, 3e-4, 4, 1e-3, 1024)
+    capsys.readouterr()
+    for argv, message in ((["--method", "td3-td3", "--info-lr", "1e-3"], "--info-lr applies to an LTD3 receiver"),
+                          (["--method", "ppo-lppo", "--pi-lr", "1e-3"], "--pi-lr applies to the TD3 methods"),
+                          (["--method", "td3-ltd3", "--info-every", "0"], "td3.info_every")):
+        with pytest.raises(SystemExit):
+            cli.parse(argv)
+        err = capsys.readouterr().err.strip().splitlines()
+        assert message in err[-1] and "Traceback" not in "\n".join(err), err
     write_config(tmp_path / "run", cfg)
     cfg, resume, _ = cli.parse(["--resume", str(tmp_path / "run"), "--full-checkpoint-every", "100"])
     assert resume and cfg.run.full_checkpoint_every == 100

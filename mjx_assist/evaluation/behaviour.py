@@ -1,11 +1,12 @@
 """The behaviour vector of an episode, accumulated by the evaluation program beside the return (the
-protocol's diversity measure reads it):
+protocol's diversity and `eval.py --diversity` read it):
 - feeding env: the receiver's joint angles (neck, head x, y, z; radians) at the step the first food
   particle reaches the mouth, or at the episode's last step if none does;
 - an env without a head (the tests' probe task): the receiver's mean action over the episode."""
 
 from __future__ import annotations
 
+import itertools
 import weakref
 
 import jax.numpy as jnp
@@ -45,3 +46,19 @@ def behaviour_fn(env):
         else:
             _BEHAVIOUR[env] = "receiver's mean action over the episode", mean_receiver_action(env)
     return _BEHAVIOUR[env]
+
+
+def corners(c: float, dim: int) -> np.ndarray:
+    """[2^dim, dim]: the corner styles (-c, -c), (-c, c), (c, -c), (c, c) for dim 2."""
+    return np.array(list(itertools.product((-c, c), repeat=dim)), np.float32)
+
+
+def spread(behaviours) -> dict:
+    """behaviours [K styles, E episodes, D] -> the diversity (mean pairwise Euclidean distance between the
+    styles' mean vectors) and "within" (the mean over styles of the root-mean-square distance of its episodes
+    to their mean: the spread that start states alone cause)."""
+    b = np.asarray(behaviours, np.float64)
+    means = b.mean(1)
+    pairs = [np.linalg.norm(means[a] - means[c]) for a, c in itertools.combinations(range(len(means)), 2)]
+    within = np.sqrt(((b - means[:, None]) ** 2).sum(-1).mean(1)).mean()
+    return {"diversity": float(np.mean(pairs)), "within": float(within)}

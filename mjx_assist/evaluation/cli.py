@@ -8,7 +8,9 @@ Several caregivers and receivers (`--checkpoint A B --receiver C D`) give every 
 a cross-play matrix, still in one program: the JSON is then {"pairings": [one summary per pairing]}, in the
 order A+C, A+D, B+C, B+D. `--step 150 200` or `--step all` plays older checkpoints too, each one more
 caregiver of the same program (how far apart a run's snapshots are); `--actor average` plays a TD3 run's
-slow average of its actor instead of the online one."""
+slow average of its actor instead of the online one. `--diversity` also plays each caregiver with its own
+latent receiver at the corner styles (±0.9, ...), on the seed's start states, in the same program, and
+reports how far apart the styles' behaviour vectors are (the protocol's diversity measure)."""
 
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import sys
 import numpy as np
 
 from mjx_assist.envs import IMPLS, env_for
+from mjx_assist.evaluation.behaviour import behaviour_fn, corners, spread
 from mjx_assist.evaluation.engine import CHUNK_ENVS, Engine, Pairing, episode_key
 from mjx_assist.evaluation.runs import ACTORS, LoadedRun
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints
@@ -27,22 +30,24 @@ from mjx_assist.training import EPISODE_TERMS
 
 
 def evaluate(run_dir, receiver_dir=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
-             video=None, impl=None, actor="online", step=None) -> dict:
+             video=None, impl=None, actor="online", step=None, diversity=None) -> dict:
     """Evaluate every caregiver seed i of run_dir with receiver seed i (modulo its seeds) of receiver_dir,
     or of the run itself; returns a JSON-able summary. Seed i plays the episodes of episode_key(seed, i)."""
     return evaluate_matrix([run_dir], [receiver_dir] if receiver_dir else None, episodes, seed, z,
-                           deterministic, video, impl, actor, step)[0]
+                           deterministic, video, impl, actor, step, diversity)[0]
 
 
 def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int = 0, z=None, deterministic=True,
-                    video=None, impl=None, actor="online", step=None) -> list[dict]:
+                    video=None, impl=None, actor="online", step=None, diversity=None) -> list[dict]:
     """evaluate() for every caregiver of run_dirs with every receiver of receiver_dirs (None: each caregiver
     with its own receiver), all pairings in one evaluation program; one summary per pairing, caregiver-major.
     The video shows episode 0 of seed 0 of the first pairing. impl: the physics backend to play on (None:
     the first caregiver's own). actor: "average" plays the TD3 runs' averaged actors (`LoadedRun`). step: the
     caregivers' checkpoint (None: the newest), a list of them, or "all" (every kept checkpoint of each run):
     each checkpoint is one more caregiver, run-major, in the same program (a snapshot's spread); receivers
-    from other runs play their newest."""
+    from other runs play their newest. diversity: a corner c; each caregiver also plays with its own latent
+    receiver at the corner styles (±c, ...), seed i on seed i's start states, and its summaries carry the
+    styles' behaviour spread (behaviour.spread) per seed and over seeds."""
     loaded = {}
 
     def load(d, env=None, at=None):
@@ -82,15 +87,34 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
         pairings += [Pairing(caregiver, s, receiver, s % receiver.num_seeds, episode_key(seed, s), fixed)
                      for s in range(caregiver.num_seeds)]
         spans.append((start, len(pairings)))
+    styled = {}  # caregiver index -> (first pairing, styles): its corner-style pairings, seed-major
+    if diversity is not None:
+        for i, c in enumerate(caregivers):
+            d = c.learners["human"].latent_dim
+            if not d:
+                raise ValueError(f"--diversity needs a latent receiver (LPPO, LTD3); {c.dir} trains {c.cfg.method}")
+            styles = corners(diversity, d)
+            styled[i] = len(pairings), styles
+            pairings += [Pairing(c, s, c, s, episode_key(seed, s), zs) for s in range(c.num_seeds) for zs in styles]
     if getattr(env, "impl", "jax") == "warp":
         # the runs' env has MuJoCo Warp's buffers sized for their training batch (a paper-preset TD3 run: one
         # env per seed); this evaluation steps its own batch, so it gets an env sized for that
         env = env_for(caregivers[0].env_cfg, min(len(pairings) * episodes, CHUNK_ENVS))
-    results = Engine(env, episodes, deterministic).run(pairings, record=bool(video))
+    name, fn = behaviour_fn(env) if styled else (None, None)
+    results = Engine(env, episodes, deterministic, behaviour=fn).run(pairings, record=bool(video))
+    spreads = {}
+    for i, (a, styles) in styled.items():
+        k = len(styles)
+        per_seed = [spread([r["behaviour"] for r in results[a + s * k:a + (s + 1) * k]])
+                    for s in range(caregivers[i].num_seeds)]
+        d = np.array([x["diversity"] for x in per_seed])
+        spreads[i] = {"behaviour": name, "corner": float(diversity), "styles": styles.tolist(),
+                      "diversity": float(d.mean()), "diversity_std": float(d.std(ddof=1)) if d.size > 1 else None,
+                      "within": float(np.mean([x["within"] for x in per_seed])), "per_seed": per_seed}
     summaries = []
-    for (caregiver, run_dir, receiver, receiver_dir), (a, b) in zip(pairs, spans):
+    for j, ((caregiver, run_dir, receiver, receiver_dir), (a, b)) in enumerate(zip(pairs, spans)):
         own = results[a:b]
-        merged = {k: np.concatenate([r[k] for r in own]) for k in own[0] if k != "states"}
+        merged = {k: np.concatenate([r[k] for r in own]) for k in own[0] if k not in ("states", "behaviour")}
         summaries.append({
             "checkpoint": str(run_dir), "receiver": str(receiver_dir or run_dir),
             "env_steps": caregiver.meta["env_steps"], "method": caregiver.cfg.method,
@@ -100,8 +124,11 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
             "deterministic": deterministic, "actor": actor, "epoch": int(caregiver.meta["epoch"]),
             "mean": {k: float(np.mean(v)) for k, v in merged.items()},
             "std": {k: float(np.std(v)) for k, v in merged.items()},
-            "seed_means": [{k: float(np.mean(v)) for k, v in r.items() if k != "states"} for r in own],
+            "seed_means": [{k: float(np.mean(v)) for k, v in r.items() if k not in ("states", "behaviour")}
+                           for r in own],
         })
+        if spreads:
+            summaries[-1]["diversity"] = spreads[j // len(receiver_dirs or [None])]
     if video:
         _write_video(env, results[0]["states"], video)
         summaries[0]["video"] = str(video)
@@ -135,10 +162,15 @@ def main(argv=None):
                    "one (default) or the slow average of its iterates that train.py --average-polyak keeps")
     p.add_argument("--step", nargs="+", metavar="EPOCH", help="the caregiver runs' checkpoints (epochs) to play, "
                    "or 'all' (every kept one), each as one more caregiver in the program; default the newest")
+    p.add_argument("--diversity", type=float, nargs="?", const=0.9, metavar="CORNER",
+                   help="also play each caregiver with its own latent receiver at the corner styles (±CORNER, ...; "
+                   "default 0.9) and report how far apart their behaviour is (the protocol's diversity)")
     p.add_argument("--json", help="write the summary here (default RUN_DIR/eval.json; needed for several pairings)")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error("--episodes must be at least 1")
+    if args.diversity is not None and not 0 < args.diversity <= 1:
+        p.error(f"--diversity takes a corner in (0, 1], got {args.diversity}")
     if args.step == ["all"]:
         step = "all"
     elif args.step:
@@ -152,7 +184,7 @@ def main(argv=None):
         p.error("--json is needed with several checkpoints or receivers (no run directory owns the matrix)")
     try:
         summaries = evaluate_matrix(args.checkpoint, args.receiver, args.episodes, args.seed, args.z,
-                                    not args.stochastic, args.video, args.impl, args.actor, step)
+                                    not args.stochastic, args.video, args.impl, args.actor, step, args.diversity)
     except ValueError as e:
         p.error(str(e))
     out = pathlib.Path(args.json or pathlib.Path(args.checkpoint[0]) / "eval.json")
@@ -164,4 +196,9 @@ def main(argv=None):
               f"{len(summary['seed_means'])} seeds, {summary['env_steps']} env steps, on {summary['impl']}:")
         for k in ("return", "task_success", *[k for k in EPISODE_TERMS if k in mean]):
             print(f"  {k:14s} {mean[k]:9.3f} ± {std[k]:.3f}")
+        if "diversity" in summary:
+            d = summary["diversity"]
+            spread_ = "" if d["diversity_std"] is None else f" ± {d['diversity_std']:.3f}"
+            print(f"  {'diversity':14s} {d['diversity']:9.3f}{spread_} between the corner styles ±{d['corner']:g} "
+                  f"(within one style {d['within']:.3f}; {d['behaviour']}; own receiver)")
     print(f"wrote {out}", file=sys.stderr)

@@ -13,8 +13,10 @@ import pathlib
 import numpy as np
 
 _PACKAGE = pathlib.Path(__file__).resolve().parents[1]
-# the code an episode's numbers depend on: the env, the learners' networks, this engine
+# the code an episode's numbers depend on: the env, the learners' networks, this engine (not eval.py's
+# command line, which only chooses what the engine plays)
 _CODE_DIRS = ("envs", "agents", "evaluation")
+_NOT_PLAYED = ("evaluation/cli.py",)
 
 
 def env_fingerprint(env) -> str:
@@ -46,5 +48,7 @@ def code_version() -> str:
     h = hashlib.sha1()
     for d in _CODE_DIRS:
         for path in sorted((_PACKAGE / d).rglob("*.py")):
+            if str(path.relative_to(_PACKAGE)) in _NOT_PLAYED:
+                continue
             h.update(str(path.relative_to(_PACKAGE)).encode() + path.read_bytes())
     return h.hexdigest()[:20]

@@ -9,25 +9,12 @@ that start states alone cause (a diversity well above it is behaviour that z dec
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
+from mjx_assist.evaluation.behaviour import corners, spread
 from mjx_assist.protocol.cache import Request, style_requests
 
-
-def corners(c: float, dim: int) -> np.ndarray:
-    """[2^dim, dim]: (-c, -c), (-c, c), (c, -c), (c, c) for dim 2."""
-    return np.array(list(itertools.product((-c, c), repeat=dim)), np.float32)
-
-
-def spread(behaviours) -> dict:
-    """behaviours [K corners, E episodes, D] -> between-corner diversity and within-corner spread."""
-    b = np.asarray(behaviours, np.float64)
-    means = b.mean(1)
-    pairs = [np.linalg.norm(means[a] - means[c]) for a, c in itertools.combinations(range(len(means)), 2)]
-    within = np.sqrt(((b - means[:, None]) ** 2).sum(-1).mean(1)).mean()
-    return {"diversity": float(np.mean(pairs)), "within": float(within)}
+__all__ = ["assemble", "corners", "requests", "spread"]
 
 
 def requests(run, corner: float, num_episodes: int, eval_seed: int, behaviour: str) -> list[Request]:
