@@ -62,3 +62,12 @@ def spread(behaviours) -> dict:
     pairs = [np.linalg.norm(means[a] - means[c]) for a, c in itertools.combinations(range(len(means)), 2)]
     within = np.sqrt(((b - means[:, None]) ** 2).sum(-1).mean(1)).mean()
     return {"diversity": float(np.mean(pairs)), "within": float(within)}
+
+
+def over_seeds(per_seed: list[dict]) -> dict:
+    """spread() of each seed -> their mean diversity, its std over seeds (ddof 1; nan for one seed) and the
+    mean within-style spread, beside the per-seed values."""
+    d = np.array([x["diversity"] for x in per_seed])
+    return {"per_seed": per_seed, "diversity": float(d.mean()),
+            "diversity_std": float(d.std(ddof=1)) if d.size > 1 else float("nan"),
+            "within": float(np.mean([x["within"] for x in per_seed]))}

@@ -22,7 +22,7 @@ import sys
 import numpy as np
 
 from mjx_assist.envs import IMPLS, env_for
-from mjx_assist.evaluation.behaviour import behaviour_fn, corners, spread
+from mjx_assist.evaluation.behaviour import behaviour_fn, corners, over_seeds, spread
 from mjx_assist.evaluation.engine import CHUNK_ENVS, Engine, Pairing, episode_key
 from mjx_assist.evaluation.runs import ACTORS, LoadedRun
 from mjx_assist.training.checkpoint import CheckpointError, Checkpoints
@@ -107,10 +107,7 @@ def evaluate_matrix(run_dirs, receiver_dirs=None, episodes: int = 10, seed: int 
         k = len(styles)
         per_seed = [spread([r["behaviour"] for r in results[a + s * k:a + (s + 1) * k]])
                     for s in range(caregivers[i].num_seeds)]
-        d = np.array([x["diversity"] for x in per_seed])
-        spreads[i] = {"behaviour": name, "corner": float(diversity), "styles": styles.tolist(),
-                      "diversity": float(d.mean()), "diversity_std": float(d.std(ddof=1)) if d.size > 1 else None,
-                      "within": float(np.mean([x["within"] for x in per_seed])), "per_seed": per_seed}
+        spreads[i] = {"behaviour": name, "corner": float(diversity), "styles": styles.tolist(), **over_seeds(per_seed)}
     summaries = []
     for j, ((caregiver, run_dir, receiver, receiver_dir), (a, b)) in enumerate(zip(pairs, spans)):
         own = results[a:b]
@@ -198,7 +195,7 @@ def main(argv=None):
             print(f"  {k:14s} {mean[k]:9.3f} ± {std[k]:.3f}")
         if "diversity" in summary:
             d = summary["diversity"]
-            spread_ = "" if d["diversity_std"] is None else f" ± {d['diversity_std']:.3f}"
+            spread_ = "" if np.isnan(d["diversity_std"]) else f" ± {d['diversity_std']:.3f}"
             print(f"  {'diversity':14s} {d['diversity']:9.3f}{spread_} between the corner styles ±{d['corner']:g} "
                   f"(within one style {d['within']:.3f}; {d['behaviour']}; own receiver)")
     print(f"wrote {out}", file=sys.stderr)

@@ -9,9 +9,7 @@ that start states alone cause (a diversity well above it is behaviour that z dec
 
 from __future__ import annotations
 
-import numpy as np
-
-from mjx_assist.evaluation.behaviour import corners, spread
+from mjx_assist.evaluation.behaviour import corners, over_seeds, spread
 from mjx_assist.protocol.cache import Request, style_requests
 
 __all__ = ["assemble", "corners", "requests", "spread"]
@@ -27,9 +25,6 @@ def requests(run, corner: float, num_episodes: int, eval_seed: int, behaviour: s
 
 def assemble(run, results: list[dict], corner: float, num_episodes: int, behaviour: str) -> dict:
     """Per seed: its corners' behaviour spread; and over seeds."""
-    d = np.array([s["diversity"] for s in results])
-    w = np.array([s["within"] for s in results])
     return {"method": run.cfg.method, "behaviour": behaviour,
             "corners": corners(corner, run.learners["human"].latent_dim), "episodes_per_corner": num_episodes,
-            "per_seed": results, "diversity": float(d.mean()),
-            "diversity_std": float(d.std(ddof=1)) if d.size > 1 else float("nan"), "within": float(w.mean())}
+            **over_seeds(results)}
