@@ -338,10 +338,12 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
     jax.tree.map(np.testing.assert_array_equal, own.params, on_jax.params)
 
 
-def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capsys):
+def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd):
     """studies/warp_profile.py: its layer 1 (MuJoCo Warp's own step) and layer 2 (mjx.step, as the env calls it)
     step the same physics from the env's own resets: bit for bit over the first substeps, with the same
-    contacts and constraint rows; the study runs end to end on CPU and refuses --trace there."""
+    contacts and constraint rows, and layer 1 is as quiet as the env about the solver's iteration limit (its
+    kernels print to the process's stdout, hence capfd); the study runs end to end on CPU and refuses --trace
+    there."""
     from mjx_assist.studies import warp_profile
 
     env = pair[1].env
@@ -354,7 +356,9 @@ def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capsys):
         assert int(raw.d.nacon.numpy()[0]) == int(np.asarray(data._impl.nacon).ravel()[0]) > 0
         np.testing.assert_array_equal(raw.d.nefc.numpy(), np.asarray(data._impl.nefc).ravel())
     warp_profile.main(["--batch", "2", "--substeps", "5", "--repeats", "1"])
-    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    out = capfd.readouterr().out
+    assert "iterations limit" not in out
+    rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
     assert [r["layer"] for r in rows] == list(warp_profile.LAYERS)
     assert all(r["batch"] == 2 and r["physics_steps_per_s"] > 0 for r in rows)
     with pytest.raises(SystemExit):

@@ -58,6 +58,9 @@ class WarpLayer:
         batch, physics = data.qpos.shape[0], env.physics
         mjd = mujoco.MjData(mjm)
         self.m = mjw.put_model(mjm)
+        # as the env's model: the solver's iteration limit, which the scenes reach by design, is not
+        # reported (on a GPU it printed a line per substep, 28 MB of log in a minute, 2026-12-22)
+        self.m.opt.warn_overflow = physics._lost
         self.d = mjw.put_data(mjm, mjd, nworld=batch, naconmax=physics.ncon * batch, njmax=physics.nefc)
         # the state that a step reads: positions, velocities and the solver's warm start (with the scenes'
         # few solver iterations the warm start changes the step)
