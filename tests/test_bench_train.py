@@ -19,3 +19,20 @@ def test_td3_overrides_and_seeds_reach_the_timed_run():
     # the PPO methods take no TD3 settings: the override is ignored for them
     ppo = bench_train.prepare("jaco", "ppo-ppo", "fast", 8, 4, 1, td3={"batch_size": 16}, env=ProbeEnv())[0]
     assert ppo.td3 == bench_train.TrainConfig.preset("fast", method="ppo-ppo").td3
+
+
+def test_profile_splits_an_epoch_into_its_parts(tmp_path):
+    """--profile: every part of a TD3 epoch gets device time, and twice the updates per epoch give about
+    twice the updates' events while the rollout's stay as they were."""
+    parts = {}
+    for ratio in (0.25, 0.5):
+        cfg, compiled, carry, _ = bench_train.prepare("jaco", "td3-td3", "fast", 8, 4, 1, num_seeds=2,
+                                                      td3={"batch_size": 16, "update_ratio": ratio, "update_after": 16},
+                                                      env=ProbeEnv())
+        *_, prof = bench_train.measure(cfg, compiled, carry, 2, 1, tmp_path / str(ratio))
+        parts[ratio] = prof["scopes"]
+        assert all(prof["scopes"][s]["ms_per_epoch"] > 0 for s in bench_train.SCOPES)
+        assert prof["busy_ms_per_epoch"] > 0 and prof["top"]
+    up = parts[0.5]["updates"]["events_per_epoch"] / parts[0.25]["updates"]["events_per_epoch"]
+    assert 1.6 < up < 2.2
+    assert parts[0.5]["rollout"]["events_per_epoch"] == parts[0.25]["rollout"]["events_per_epoch"]

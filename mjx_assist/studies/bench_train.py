@@ -6,6 +6,7 @@ number of environments, per method.
     python -m mjx_assist.studies.bench_train --method td3-td3 td3-ltd3-adv --preset fast   # the preset's envs
 
     python -m mjx_assist.studies.bench_train --method td3-td3 --num-seeds 3 --batch-size 4096 --update-ratio 0.03125
+    python -m mjx_assist.studies.bench_train --method td3-td3 --profile /tmp/trace   # where an epoch's time goes
 
 Each configuration is compiled, then timed alone: one warm-up call, then `--repeats` calls of `--epochs`
 epochs; the best call counts. Env steps/s count every seed's steps (`--num-seeds` vmapped in one run, as
@@ -13,6 +14,10 @@ train.py's). Prints a markdown table and, with `--out`, JSON lines.
 
 Each JSON line names the XLA_FLAGS it ran under (XLA's GPU options, e.g. which ops become CUDA graphs:
 `--xla_gpu_enable_command_buffer`), so that runs under other flags can sit side by side in one file.
+
+`--profile DIR` then traces one more call (`jax.profiler`, into DIR/<impl>-<method>-<envs>) and adds to its
+JSON line the device time per epoch in each part the trainers name (rollout, replay insertion, updates),
+the kernel count and the busy share of the wall time (`studies/trace_summary.py`).
 
 Compiling several configurations at once in threads does not help (tracing holds the GIL). Separate
 processes sharing a persistent cache (JAX_COMPILATION_CACHE_DIR) do: run every configuration once in
@@ -28,6 +33,8 @@ import time
 
 import jax
 import jax.numpy as jnp
+
+from mjx_assist.studies.trace_summary import summarize
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
@@ -57,7 +64,9 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     return cfg, compiled, carry, time.perf_counter() - t0
 
 
-def measure(cfg, compiled, carry, epochs, repeats):
+def measure(cfg, compiled, carry, epochs, repeats, trace_dir=None):
+    """(env steps/s of all seeds, s per epoch) of the best of `repeats` calls after a warm-up; with
+    `trace_dir`, a third item: one more call traced there (`profile`)."""
     carry, m = compiled(carry, jnp.int32(epochs))  # warm-up
     jax.block_until_ready(m)
     best = float("inf")
@@ -69,7 +78,29 @@ def measure(cfg, compiled, carry, epochs, repeats):
         lost = m.get("perf/physics_overflow")
         if lost is not None and bool(jnp.any(lost > 0)):  # other physics than the task's: not a figure
             raise RuntimeError(f"{cfg.env.impl} lost contacts or constraint rows: no measurement")
-    return epochs * cfg.steps_per_epoch * cfg.run.num_seeds / best, best / epochs  # env steps of all seeds
+    out = (epochs * cfg.steps_per_epoch * cfg.run.num_seeds / best, best / epochs)  # env steps of all seeds
+    return out if trace_dir is None else out + (profile(compiled, carry, epochs, trace_dir),)
+
+
+SCOPES = ("rollout", "replay", "updates")  # the parts of an epoch the trainers name (jax.named_scope)
+
+
+def profile(compiled, carry, epochs, trace_dir) -> dict:
+    """One traced call of `epochs` epochs from `carry` (which it consumes): per-epoch device milliseconds and
+    kernel counts per part."""
+    with jax.profiler.trace(str(trace_dir)):
+        carry, m = compiled(carry, jnp.int32(epochs))
+        jax.block_until_ready(m)
+    try:
+        text = compiled.as_text()
+    except Exception:  # an executable loaded from the persistent cache may not keep its text: no attribution
+        text = ""
+    out = summarize(trace_dir, text or "", SCOPES)
+    per_epoch = lambda v: round(v / epochs, 3)
+    return {"epochs": epochs, "events_per_epoch": per_epoch(out["events"]),
+            "busy_ms_per_epoch": per_epoch(out["busy_ms"]), "span_ms_per_epoch": per_epoch(out["span_ms"]),
+            "scopes": {k: {"ms_per_epoch": per_epoch(v["ms"]), "events_per_epoch": per_epoch(v["events"])}
+                       for k, v in out["scopes"].items()}, "top": out["top"]}
 
 
 def main(argv=None):
@@ -86,6 +117,7 @@ def main(argv=None):
     p.add_argument("--num-seeds", type=int, default=1, help="seeds vmapped in one run, as train.py --num-seeds")
     p.add_argument("--batch-size", type=int, help="TD3 methods: transitions per update; default: the preset's")
     p.add_argument("--update-ratio", type=float, help="TD3 methods: updates per transition; default: the preset's")
+    p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for flag, values, valid in (("robot", [args.robot], ROBOTS), ("method", args.method, METHODS),
@@ -105,7 +137,13 @@ def main(argv=None):
                                                   starts, impl, args.num_seeds, td3)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
-        sps, per_epoch = measure(cfg, compiled, carry, args.epochs, args.repeats)
+        trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None
+        sps, per_epoch, *prof = measure(cfg, compiled, carry, args.epochs, args.repeats, trace)
+        prof = prof[0] if prof else None
+        if prof:
+            parts = ", ".join(f"{k} {v['ms_per_epoch']:.1f} ms / {v['events_per_epoch']:.0f} events"
+                              for k, v in prof["scopes"].items())
+            print(f"  per epoch: {parts}; busy {prof['busy_ms_per_epoch']:.1f} of {prof['span_ms_per_epoch']:.1f} ms")
         print(f"| {impl} | {method} | {cfg.run.num_seeds} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
               flush=True)
         if args.out:
@@ -116,7 +154,7 @@ def main(argv=None):
                                     "steps_per_epoch": cfg.steps_per_epoch, "compile_s": compile_s,
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
                                     "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
-                                    "backend": jax.default_backend(),
+                                    "backend": jax.default_backend(), "profile": prof,
                                     "xla_flags": os.environ.get("XLA_FLAGS", "")}) + "\n")
 
 

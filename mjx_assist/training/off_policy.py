@@ -59,7 +59,8 @@ class OffPolicyTrainer(TrainerBase):
         cfg = self.cfg
         params = {a: carry.agents[a].params for a in AGENTS}
         explore = carry.epoch * cfg.steps_per_epoch < cfg.td3.start_steps
-        rollout, traj, stats = self.rollout(carry.rollout, params, explore)
+        with jax.named_scope("rollout"):  # the parts' names: studies/bench_train.py --profile sums per part
+            rollout, traj, stats = self.rollout(carry.rollout, params, explore)
         keys = jax.vmap(lambda k: jax.random.split(k, 4))(rollout.key)
         key_next, k_states, k_robot, k_human = (keys[:, i] for i in range(4))
 
@@ -74,8 +75,10 @@ class OffPolicyTrainer(TrainerBase):
             transitions = {"obs": seed_major["obs"][agent], "action": seed_major["action"][agent],
                            "reward": seed_major["reward"], "next_obs": seed_major["next_obs"][agent],
                            "terminal": jnp.swapaxes(terminal, 0, 1).astype(jnp.float32), "z": z}
-            buffers[agent] = jax.vmap(replay.add)(carry.extra[agent], jax.tree.map(flat, transitions))
-        agents, per_agent = self._updates({a: carry.agents[a] for a in AGENTS}, buffers, keys, first_update)
+            with jax.named_scope("replay"):
+                buffers[agent] = jax.vmap(replay.add)(carry.extra[agent], jax.tree.map(flat, transitions))
+        with jax.named_scope("updates"):
+            agents, per_agent = self._updates({a: carry.agents[a] for a in AGENTS}, buffers, keys, first_update)
         metrics = {f"train/{agent}/{k}": v for agent, m in per_agent.items() for k, v in m.items()}
         agents, metrics, stopped = self._guard(carry, agents, metrics)
         states = self._pick_states(k_states, seed_major["obs"]["human"])

@@ -38,7 +38,8 @@ class Trainer(TrainerBase):
 
     def _epoch(self, carry: TrainCarry):
         params = {a: carry.agents[a].params for a in AGENTS}
-        rollout, traj, stats = self.rollout(carry.rollout, params)
+        with jax.named_scope("rollout"):  # the parts' names: studies/bench_train.py --profile sums per part
+            rollout, traj, stats = self.rollout(carry.rollout, params)
         keys = jax.vmap(lambda k: jax.random.split(k, 4))(rollout.key)
         key_next, k_states, k_robot, k_human = (keys[:, i] for i in range(4))
 
@@ -54,7 +55,8 @@ class Trainer(TrainerBase):
         for agent, key in (("human", k_human), ("robot", k_robot)):
             learner = self.learners[agent]
             update = jax.vmap(lambda st, tr, boot, k, a=agent, lrn=learner: self._update_agent(lrn, a, st, tr, boot, k))
-            agents[agent], m = update(carry.agents[agent], seed_major, bootstrap[agent], key)
+            with jax.named_scope("updates"):
+                agents[agent], m = update(carry.agents[agent], seed_major, bootstrap[agent], key)
             metrics.update({f"train/{agent}/{k}": v for k, v in m.items()})
         agents, metrics, stopped = self._guard(carry, agents, metrics)
         states = self._pick_states(k_states, seed_major["obs"]["human"])
