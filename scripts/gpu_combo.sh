@@ -73,6 +73,20 @@ speed_cached() {
   log "speed_cached: compiled $*"
   speed "$@"
 }
+# where a training epoch's device time goes (bench_train --profile: rollout, replay insertion, updates), each
+# part's configurations alone on the GPU, one traced epoch each (the traces stay in /tmp: tens of MB; the
+# summaries go to bench_profile.jsonl)
+profiles() {
+  local B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 1 --epochs 1 --out $R/bench_profile.jsonl"
+  for part; do
+    case $part in
+      td3ppo) $B --method td3-td3 ppo-lppo-adv --profile /tmp/trace/td3ppo > $R/bench_profile_td3ppo.log 2>&1 ;;
+      wide64) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        --profile /tmp/trace/wide64 > $R/bench_profile_wide64.log 2>&1 ;;
+    esac
+    log "bench_train --profile $part rc=$?"
+  done
+}
 # issue 22: Baxter's 10^7-step soak on both backends (are its deep contacts Warp's or the scene's: the soak names
 # their geom pairs); run where warp-lang is on PYTHONPATH (gpu_warp.sh)
 soak_baxter() {
@@ -158,6 +172,22 @@ if [ "${JOB:-}" = next ]; then
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   exit 0
 fi
+# JOB=next2: the lease after 2026-12-22's second (docs/results.md, "A wider env batch and fewer updates"). Issue
+# 23: where the epoch's time goes, the preset's, wide64's and PPO-LPPO-adv's (profiles, ~5 min); then what
+# JOB=warp22 lists after its soak (issue 22, ~14 min); last, the ltd3info arm alone (TD3-LTD3 at the reference
+# code's information pace, 3 seeds x 2 M, then eval.py --diversity; ~5 min), which the lease before stopped.
+# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1.
+if [ "${JOB:-}" = next2 ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+    profiles td3ppo wide64 )
+  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
+  ARMS=ltd3info AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  touch $R/DONE
+  exit 0
+fi
 # JOB=warp22: what issue 22 still lacks, in the order that decides the default backend first: Baxter's 10^7-step
 # soak on both backends (are the deep contacts Warp's or the scene's), where Warp's time goes (studies/
 # warp_profile.py: its own step, mjx.step, the env, and its event trace), TD3-TD3's training speed on both, the
@@ -180,7 +210,7 @@ if [ "${JOB:-}" = warp22 ]; then
     python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
       --variant faithful no_food_food iterations_1 no_contacts --out $R/bench_impl.jsonl > $R/bench_variant.log 2>&1
     log "bench variants warp rc=$?" )
-  touch $R/DONE
+  [ -n "${NO_DONE:-}" ] || touch $R/DONE  # a combined job (JOB=next2) goes on
   exit 0
 fi
 # JOB=avgab: issue 23's snapshot question (docs/results.md: one checkpoint of TD3's online actor can be far from
