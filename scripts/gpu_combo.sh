@@ -83,6 +83,10 @@ profiles() {
       td3ppo) $B --method td3-td3 ppo-lppo-adv --profile /tmp/trace/td3ppo > $R/bench_profile_td3ppo.log 2>&1 ;;
       wide64) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --profile /tmp/trace/wide64 > $R/bench_profile_wide64.log 2>&1 ;;
+      # the same with true float32 dot products everywhere (env and learners; JAX's default lets the GPU use
+      # TF32): what the reduced precision buys in each part of the epoch
+      wide64hi) JAX_DEFAULT_MATMUL_PRECISION=highest $B --method td3-td3 --num-envs 4096 --steps-per-env 2 \
+        --batch-size 4096 --update-ratio 0.015625 --profile /tmp/trace/wide64hi > $R/bench_profile_wide64hi.log 2>&1 ;;
     esac
     log "bench_train --profile $part rc=$?"
   done
@@ -173,18 +177,23 @@ if [ "${JOB:-}" = next ]; then
   exit 0
 fi
 # JOB=next2: the lease after 2026-12-22's second (docs/results.md, "A wider env batch and fewer updates"). Issue
-# 23: where the epoch's time goes, the preset's, wide64's and PPO-LPPO-adv's (profiles, ~5 min); then what
-# JOB=warp22 lists after its soak (issue 22, ~14 min); last, the ltd3info arm alone (TD3-LTD3 at the reference
-# code's information pace, 3 seeds x 2 M, then eval.py --diversity; ~5 min), which the lease before stopped.
-# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1.
+# 23: where the epoch's time goes, the preset's, wide64's (also with true float32 matmuls) and PPO-LPPO-adv's
+# (profiles, ~7 min); whether the GPU's default matmul precision moves the env's physics (studies/precision.py,
+# ~2 min); the ltd3info arm alone (TD3-LTD3 at the reference code's information pace, 3 seeds x 2 M, then
+# eval.py --diversity; ~5 min), which the lease before stopped; last, what JOB=warp22 lists after its soak
+# (issue 22, ~14 min; each stage's lines come back as it ends). warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4
+# right after call 1.
 if [ "${JOB:-}" = next2 ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-    profiles td3ppo wide64 )
-  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+    profiles td3ppo wide64 wide64hi
+    python -m mjx_assist.studies.precision --robot jaco --batch 4096 --steps 50 \
+      --precisions highest default tensorfloat32 --out $R/precision.jsonl > $R/precision.log 2>&1
+    log "precision rc=$?" )
   rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
   ARMS=ltd3info AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   touch $R/DONE
   exit 0
 fi

@@ -13,7 +13,8 @@ epochs; the best call counts. Env steps/s count every seed's steps (`--num-seeds
 train.py's). Prints a markdown table and, with `--out`, JSON lines.
 
 Each JSON line names the XLA_FLAGS it ran under (XLA's GPU options, e.g. which ops become CUDA graphs:
-`--xla_gpu_enable_command_buffer`), so that runs under other flags can sit side by side in one file.
+`--xla_gpu_enable_command_buffer`) and JAX's float32 matmul precision (JAX_DEFAULT_MATMUL_PRECISION; null: the
+default, which lets a GPU use TF32), so that runs under other settings can sit side by side in one file.
 
 `--profile DIR` then traces one more call (`jax.profiler`, into DIR/<impl>-<method>-<envs>) and adds to its
 JSON line the device time per epoch in each part the trainers name (rollout, replay insertion, updates),
@@ -155,7 +156,8 @@ def main(argv=None):
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
                                     "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
                                     "backend": jax.default_backend(), "profile": prof,
-                                    "xla_flags": os.environ.get("XLA_FLAGS", "")}) + "\n")
+                                    "xla_flags": os.environ.get("XLA_FLAGS", ""),
+                                    "matmul_precision": jax.config.jax_default_matmul_precision}) + "\n")
 
 
 if __name__ == "__main__":
