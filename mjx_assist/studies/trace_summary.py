@@ -52,7 +52,8 @@ def op_scopes(hlo_text: str, scopes) -> dict[str, str]:
 
 
 def device_events(trace_dir):
-    """(name, start_ns, duration_ns) of every kernel or op run of the newest trace under `trace_dir`: the
+    """(instruction, start_ns, duration_ns, kernel name) of every kernel or op run of the newest trace under
+    `trace_dir` (the kernel's name tells e.g. a TF32 GEMM from a float32 one): the
     GPU planes' events where there are any, else the host's XLA op events (a CPU run). Only innermost
     events count: on CPU a loop's or branch's event encloses those of its body, which would count twice."""
     files = sorted(pathlib.Path(trace_dir).rglob("*.xplane.pb"), key=lambda f: f.stat().st_mtime)
@@ -71,7 +72,8 @@ def device_events(trace_dir):
             for ev in line.events:
                 stats = dict(ev.stats)
                 if on_device or "hlo_op" in stats:  # on the host, only XLA's ops (not python, thread pools)
-                    events.append((str(stats.get("hlo_op", ev.name)), int(ev.start_ns), int(ev.duration_ns)))
+                    events.append((str(stats.get("hlo_op", ev.name)), int(ev.start_ns), int(ev.duration_ns),
+                                   str(ev.name)))
             (device if on_device else host).extend(_innermost(events))
     return device or host
 
@@ -80,7 +82,7 @@ def _innermost(events):
     """The events of one line that enclose no other event of it."""
     events = sorted(events, key=lambda e: (e[1], -e[2]))
     parent, stack = [False] * len(events), []
-    for i, (_, start, dur) in enumerate(events):
+    for i, (_, start, dur, _) in enumerate(events):
         while stack and events[stack[-1]][1] + events[stack[-1]][2] <= start:
             stack.pop()
         if stack:
@@ -97,15 +99,17 @@ def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int 
     per = {s: [0.0, 0] for s in (*scopes, "other")}
     by_op = collections.Counter()
     count = collections.Counter()
-    for name, _, dur in events:
+    kernels = collections.defaultdict(collections.Counter)
+    for name, _, dur, kernel in events:
         scope = where.get(name, where.get(name.split(":")[0], "other"))
         per[scope][0] += dur / 1e6
         per[scope][1] += 1
         by_op[name] += dur / 1e6
         count[name] += 1
+        kernels[name][kernel] += 1
     start = min(e[1] for e in events)
     end = max(e[1] + e[2] for e in events)
     return {"events": len(events), "busy_ms": sum(v[0] for v in per.values()), "span_ms": (end - start) / 1e6,
             "scopes": {s: {"ms": round(ms, 3), "events": n} for s, (ms, n) in per.items()},
-            "top": [{"op": op, "ms": round(ms, 3), "events": count[op], "scope": where.get(op, "other")}
-                    for op, ms in by_op.most_common(top)]}
+            "top": [{"op": op, "ms": round(ms, 3), "events": count[op], "scope": where.get(op, "other"),
+                     "kernel": kernels[op].most_common(1)[0][0][:120]} for op, ms in by_op.most_common(top)]}
