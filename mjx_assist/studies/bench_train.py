@@ -35,11 +35,10 @@ import time
 import jax
 import jax.numpy as jnp
 
-from mjx_assist.studies.trace_summary import summarize
-
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import IMPLS, ROBOTS
+from mjx_assist.studies.trace_summary import summarize
 from mjx_assist.training import make_trainer
 
 STARTS = ("staggered", "lockstep")
