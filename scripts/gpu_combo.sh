@@ -179,10 +179,10 @@ fi
 # JOB=next2: the lease after 2026-12-22's second (docs/results.md, "A wider env batch and fewer updates"). Issue
 # 23: where the epoch's time goes, the preset's, wide64's (also with true float32 matmuls) and PPO-LPPO-adv's
 # (profiles, ~7 min); whether the GPU's default matmul precision moves the env's physics (studies/precision.py,
-# ~2 min); the ltd3info arm alone (TD3-LTD3 at the reference code's information pace, 3 seeds x 2 M, then
-# eval.py --diversity; ~5 min), which the lease before stopped; last, what JOB=warp22 lists after its soak
-# (issue 22, ~14 min; each stage's lines come back as it ends). warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4
-# right after call 1.
+# ~3 min); what JOB=warp22 lists after its soak (issue 22, ~14 min; each stage's lines come back as it ends);
+# last, the ltd3info arm alone (TD3-LTD3 at the reference code's information pace, 3 seeds x 2 M, then
+# eval.py --diversity; ~6 min), which the lease before stopped and which a short lease loses first.
+# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1.
 if [ "${JOB:-}" = next2 ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1
@@ -191,9 +191,9 @@ if [ "${JOB:-}" = next2 ]; then
     python -m mjx_assist.studies.precision --robot jaco --batch 4096 --steps 50 \
       --precisions highest default tensorfloat32 --out $R/precision.jsonl > $R/precision.log 2>&1
     log "precision rc=$?" )
+  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
   ARMS=ltd3info AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   touch $R/DONE
   exit 0
 fi
