@@ -41,13 +41,33 @@ def tremor_target(internal, action, lo, hi):
 PGS_SWEEPS = 64
 
 
+def spd_inverse(m):
+    """The inverse of a small symmetric positive definite matrix [n, n], by a Cholesky factorisation unrolled
+    into plain arithmetic. jnp.linalg.inv calls LAPACK's batched LU on CPU, which splits a large batch over
+    the same thread pool that runs it: two servo solves at once (robot and person) then wait for each other's
+    workers, and a 2-core CPU hung at 3 480 envs (docs/robustness.md). Plain arithmetic also fuses on a GPU."""
+    n = m.shape[-1]
+    low = [[None] * n for _ in range(n)]  # the Cholesky factor L, M = L L^T
+    for j in range(n):
+        low[j][j] = jnp.sqrt(m[j, j] - sum(low[j][k] ** 2 for k in range(j)))
+        for i in range(j + 1, n):
+            low[i][j] = (m[i, j] - sum(low[i][k] * low[j][k] for k in range(j))) / low[j][j]
+    inv = [[jnp.zeros_like(m[0, 0])] * n for _ in range(n)]  # L^-1, lower triangular
+    for i in range(n):
+        inv[i][i] = 1.0 / low[i][i]
+        for j in range(i):
+            inv[i][j] = -sum(low[i][k] * inv[k][j] for k in range(j, i)) / low[i][i]
+    li = jnp.stack([jnp.stack(row) for row in inv])
+    return li.T @ li  # M^-1 = L^-T L^-1
+
+
 def servo_torque(target, q, v, mass, bias, dt):
     """Torques that drive v to v* = (kp / dt) (target - q) within one substep, each capped at MAX_TORQUE.
 
     Unsaturated this is M (v* - v) / dt + c exactly. Clipping that vector instead would let a joint whose
     neighbours hit the cap accelerate far past v* (their holding torques go missing)."""
     v_star = POSITION_GAIN / dt * (target - q)
-    a = dt * jnp.linalg.inv(mass)  # velocity change per unit torque
+    a = dt * spd_inverse(mass)  # velocity change per unit torque
     v_free = v - a @ bias
     n = q.shape[0]
 
