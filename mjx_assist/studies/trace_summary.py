@@ -98,18 +98,16 @@ def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int 
     events = device_events(trace_dir)
     per = {s: [0.0, 0] for s in (*scopes, "other")}
     by_op = collections.Counter()
-    count = collections.Counter()
-    kernels = collections.defaultdict(collections.Counter)
+    kernels = collections.defaultdict(collections.Counter)  # per instruction: its kernels' names and counts
     for name, _, dur, kernel in events:
         scope = where.get(name, where.get(name.split(":")[0], "other"))
         per[scope][0] += dur / 1e6
         per[scope][1] += 1
         by_op[name] += dur / 1e6
-        count[name] += 1
         kernels[name][kernel] += 1
     start = min(e[1] for e in events)
     end = max(e[1] + e[2] for e in events)
     return {"events": len(events), "busy_ms": sum(v[0] for v in per.values()), "span_ms": (end - start) / 1e6,
             "scopes": {s: {"ms": round(ms, 3), "events": n} for s, (ms, n) in per.items()},
-            "top": [{"op": op, "ms": round(ms, 3), "events": count[op], "scope": where.get(op, "other"),
+            "top": [{"op": op, "ms": round(ms, 3), "events": kernels[op].total(), "scope": where.get(op, "other"),
                      "kernel": kernels[op].most_common(1)[0][0][:120]} for op, ms in by_op.most_common(top)]}
