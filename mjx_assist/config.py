@@ -16,6 +16,8 @@ from mjx_assist.envs.physics import IMPLS
 from mjx_assist.envs.robots import ROBOTS
 
 PRESETS = ("fast", "paper")
+# td3.matmul_precision -> what jax.default_matmul_precision takes ("": leave JAX's setting alone)
+MATMUL_PRECISIONS = {"": None, "float32": "float32", "tensorfloat32": "tensorfloat32", "bf16": "BF16_BF16_F32"}
 
 
 @dataclass(frozen=True)
@@ -152,6 +154,11 @@ class TD3Config:
     [1 − clip, 1 + clip], with Q the target critics' min at (s, μ(s, z), z)."""
     posterior_hidden: tuple[int, ...] = (256, 256)
     """LTD3: hidden units of the posterior's ReLU MLP, a regression of z on (s, a)."""
+    matmul_precision: str = ""
+    """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
+    keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;
+    "tensorfloat32" TF32 operands (GPU); "bf16" bfloat16 operands with float32 accumulation (XLA's dot algorithm
+    BF16_BF16_F32). The updates are most of a fast TD3 epoch (docs/benchmarks.md); on a CPU only "bf16" rounds."""
 
 
 @dataclass(frozen=True)
@@ -250,6 +257,8 @@ class TrainConfig:
                             ("td3.policy_delay", t.policy_delay), ("td3.embed_max", t.embed_max),
                             ("td3.info_every", t.info_every)]:
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
+        _check(t.matmul_precision in MATMUL_PRECISIONS, f"td3.matmul_precision must be one of "
+               f"{', '.join(repr(k) for k in MATMUL_PRECISIONS)}, got {t.matmul_precision!r}")
         for name, hidden in [("td3.hidden", t.hidden), ("td3.posterior_hidden", t.posterior_hidden)]:
             _check(len(hidden) > 0 and all(isinstance(h, int) and h > 0 for h in hidden),
                    f"{name} must be positive integers, got {hidden!r}")

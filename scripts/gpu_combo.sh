@@ -78,18 +78,32 @@ speed_cached() {
 # summaries go to bench_profile.jsonl)
 profiles() {
   local B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 1 --epochs 1 --out $R/bench_profile.jsonl"
+  local W="--method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625" T=${TRACE:-/tmp/trace}
   for part; do
     case $part in
-      td3ppo) $B --method td3-td3 ppo-lppo-adv --profile /tmp/trace/td3ppo > $R/bench_profile_td3ppo.log 2>&1 ;;
-      wide64) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
-        --profile /tmp/trace/wide64 > $R/bench_profile_wide64.log 2>&1 ;;
+      td3ppo) $B --method td3-td3 ppo-lppo-adv --profile $T/td3ppo > $R/bench_profile_td3ppo.log 2>&1 ;;
+      wide64) $B $W --profile $T/wide64 > $R/bench_profile_wide64.log 2>&1 ;;
       # the same with true float32 dot products everywhere (env and learners; JAX's default lets the GPU use
       # TF32): what the reduced precision buys in each part of the epoch
-      wide64hi) JAX_DEFAULT_MATMUL_PRECISION=highest $B --method td3-td3 --num-envs 4096 --steps-per-env 2 \
-        --batch-size 4096 --update-ratio 0.015625 --profile /tmp/trace/wide64hi > $R/bench_profile_wide64hi.log 2>&1 ;;
+      wide64hi) JAX_DEFAULT_MATMUL_PRECISION=highest $B $W --profile $T/wide64hi > $R/bench_profile_wide64hi.log 2>&1 ;;
+      # the learners' updates alone in TF32 and in bfloat16 (float32 sums): td3.matmul_precision
+      wide64tf) $B $W --matmul-precision tensorfloat32 --profile $T/wide64tf > $R/bench_profile_wide64tf.log 2>&1 ;;
+      wide64bf) $B $W --matmul-precision bf16 --profile $T/wide64bf > $R/bench_profile_wide64bf.log 2>&1 ;;
     esac
     log "bench_train --profile $part rc=$?"
   done
+}
+# profiles' parts compiled all at once, each in its own process, into one persistent cache (as speed_cached),
+# then profiled one at a time with nothing else on the GPU
+profiles_cached() {
+  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  local part
+  for part; do
+    ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part TRACE=/tmp/warmtrace XLA_PYTHON_CLIENT_MEM_FRACTION=0.1 profiles $part ) &
+  done
+  wait  # and whatever else the caller started beside the compiles
+  log "profiles_cached: compiled $*"
+  profiles "$@"
 }
 # issue 22: Baxter's 10^7-step soak on both backends (are its deep contacts Warp's or the scene's: the soak names
 # their geom pairs); run where warp-lang is on PYTHONPATH (gpu_warp.sh)
@@ -174,6 +188,30 @@ if [ "${JOB:-}" = next ]; then
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed_cached td3ppo wide wide64 wide128 )
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  exit 0
+fi
+# JOB=next3: the lease after 2026-12-22's second, with td3.matmul_precision (issue 23: are the updates' GEMMs TF32
+# or float32, and what TF32 or bfloat16 in the learners alone buys): profiles of the preset, PPO-LPPO-adv and
+# wide64 at JAX's default, at true float32 everywhere, and with the updates alone in TF32 and in bf16, compiled at
+# once into a cache and then traced one at a time (~5 min); the precision study of the env's physics beside the
+# compiles (its divergence is the point; its speeds there are shared, ~3 min); warp22's stages without Baxter's
+# soak, done (issue 22, ~13 min); then wide64 with bf16 updates trained and evaluated (does it learn as wide64,
+# 3 seeds x 2 M, ~5 min); last, the ltd3info arm alone (~6 min), which a short lease loses first.
+# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1.
+if [ "${JOB:-}" = next3 ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+    ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.25 python -m mjx_assist.studies.precision --robot jaco --batch 4096 --steps 50 \
+        --precisions highest default tensorfloat32 --out $R/precision.jsonl > $R/precision.log 2>&1
+      log "precision rc=$?" ) &
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bf wide64tf wide64hi td3ppo )
+  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  for arm in wide64bf ltd3info; do
+    rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
+    ARMS=$arm AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  done
+  touch $R/DONE
   exit 0
 fi
 # JOB=next2: the lease after 2026-12-22's second (docs/results.md, "A wider env batch and fewer updates"). Issue

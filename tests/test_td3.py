@@ -306,6 +306,25 @@ def test_td3_overrides_merge_into_the_preset():
         TrainConfig.preset("fast", method="td3-td3", td3=7)
 
 
+def test_matmul_precision_reaches_the_updates_only(tmp_path):
+    # td3.matmul_precision sets the dots of the gradient updates; the acting (rollout) dots keep JAX's setting
+    def dots(precision):
+        cfg = probe_cfg(tmp_path, td3=dataclasses.replace(SMALL, matmul_precision=precision))
+        trainer = make_trainer(cfg, ProbeEnv())
+        lines = [l for l in trainer._epoch_jit.lower(trainer.init(0)).as_text().splitlines() if "dot_general" in l]
+        return (len(lines), sum("lhs_precision_type = bf16" in l for l in lines),
+                sum("precision = [HIGHEST, HIGHEST]" in l for l in lines))
+
+    total, bf16, highest = dots("")
+    assert total > 0 and bf16 == highest == 0
+    total_b, bf16_b, _ = dots("bf16")
+    assert total_b == total and 0 < bf16_b < total
+    total_f, _, highest_f = dots("float32")
+    assert total_f == total and highest_f == bf16_b  # the same dots, the updates'
+    with pytest.raises(ValueError, match="td3.matmul_precision must be one of"):
+        probe_cfg(tmp_path, td3=dataclasses.replace(SMALL, matmul_precision="fp8"))
+
+
 def test_the_adversary_picks_the_style_its_critic_values_least():
     # critics fitted (γ = 0) to a reward of z1 + z2: their value is lowest at z = (-1, -1)
     cfg = dataclasses.replace(SMALL, gamma=0.0)

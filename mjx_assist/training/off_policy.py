@@ -12,10 +12,13 @@ so a resumed run continues with exactly the buffers it had.
 
 from __future__ import annotations
 
+import contextlib
+
 import jax
 import jax.numpy as jnp
 
 from mjx_assist.agents import replay
+from mjx_assist.config import MATMUL_PRECISIONS
 from mjx_assist.training.base import TrainCarry, TrainerBase
 from mjx_assist.training.rollout import AGENTS
 
@@ -122,8 +125,12 @@ class OffPolicyTrainer(TrainerBase):
             out["updates"] = jnp.full((self.num_seeds,), float(n))
             return out
 
+        precision = MATMUL_PRECISIONS[self.cfg.td3.matmul_precision]
+
         def run(states):
-            states, per_update = jax.lax.scan(body, states, jnp.arange(n))
+            # the dots traced inside take td3.matmul_precision (the env's and the actors' keep JAX's setting)
+            with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
+                states, per_update = jax.lax.scan(body, states, jnp.arange(n))
             return states, {a: summary(m) for a, m in per_update.items()}
 
         def skip(states):
