@@ -36,3 +36,24 @@ def test_profile_splits_an_epoch_into_its_parts(tmp_path):
     up = parts[0.5]["updates"]["events_per_epoch"] / parts[0.25]["updates"]["events_per_epoch"]
     assert 1.6 < up < 2.2
     assert parts[0.5]["rollout"]["events_per_epoch"] == parts[0.25]["rollout"]["events_per_epoch"]
+
+
+def test_kernels_replayed_from_a_command_buffer_count_in_their_fusions_scope(monkeypatch):
+    # a GPU trace names a CUDA graph's kernels by the buffer; each kernel's name is its fusion's instruction
+    from mjx_assist.studies import trace_summary
+
+    hlo = "\n".join([
+        "ENTRY %main (p: f32[4]) -> f32[4] {",
+        '  %loop_add_fusion.3 = f32[4] fusion(%p), kind=kLoop, metadata={op_name="jit(run)/while/body/updates/add"}',
+        '  %input_reduce_fusion.7 = f32[] fusion(%p), kind=kInput, metadata={op_name="jit(run)/rollout/reduce"}',
+        '  %copy-start.2 = f32[4] copy(%p)',
+        "}"])
+    events = [("command_buffer_9", 0, 3_000_000, "loop_add_fusion_3"),
+              ("command_buffer_9", 3_000_000, 1_000_000, "input_reduce_fusion_7"),
+              ("command_buffer_9", 4_000_000, 500_000, "memcpy32_post"),
+              ("input_reduce_fusion.7", 5_000_000, 2_000_000, "input_reduce_fusion_7")]
+    monkeypatch.setattr(trace_summary, "device_events", lambda _: events)
+    out = trace_summary.summarize("unused", hlo)
+    assert out["scopes"]["updates"] == {"ms": 3.0, "events": 1}
+    assert out["scopes"]["rollout"] == {"ms": 3.0, "events": 2}
+    assert out["scopes"]["other"] == {"ms": 0.5, "events": 1}

@@ -91,6 +91,10 @@ def _innermost(events):
     return [e for e, p in zip(events, parent) if not p]
 
 
+def _kernel_name(name: str) -> str:
+    return name.replace(".", "_").replace("-", "_")
+
+
 def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int = 12) -> dict:
     """Per scope (and "other"): device milliseconds and event count; the busy milliseconds, the span and the
     `top` instructions by time, of one trace of the program whose compiled text is `hlo_text`."""
@@ -99,7 +103,13 @@ def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int 
     per = {s: [0.0, 0] for s in (*scopes, "other")}
     by_op = collections.Counter()
     kernels = collections.defaultdict(collections.Counter)  # per instruction: its kernels' names and counts
+    # on a GPU, kernels replayed from a command buffer (a CUDA graph) report the buffer as their instruction; the
+    # kernel's own name is then its fusion's instruction name, "." and "-" written "_"
+    kernel_scope = {_kernel_name(k): v for k, v in where.items()}
     for name, _, dur, kernel in events:
+        if name not in where and name.split(":")[0] not in where and _kernel_name(kernel) in kernel_scope:
+            name = kernel
+            where.setdefault(name, kernel_scope[_kernel_name(kernel)])
         scope = where.get(name, where.get(name.split(":")[0], "other"))
         per[scope][0] += dur / 1e6
         per[scope][1] += 1
