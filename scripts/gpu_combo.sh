@@ -190,22 +190,15 @@ if [ "${JOB:-}" = next ]; then
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   exit 0
 fi
-# JOB=bfonly: a short lease for issue 23's bf16 question: wide64 with the updates in bfloat16 trained (3 seeds x 2 M)
-# and evaluated, while wide64 and wide64bf compile into a cache beside it (CPU work); then both timed alone.
+# JOB=bfonly: a short lease for issue 23's bf16 question: wide64 at JAX's default and with the updates in bfloat16,
+# compiled at once into a cache, then profiled one at a time alone on the GPU (~4 min); then wide64 with bf16
+# updates trained (3 seeds x 2 M) and evaluated (~5 min), which a short lease loses.
 if [ "${JOB:-}" = bfonly ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache \
-      JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    for part in wide64 wide64bf; do
-      ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part TRACE=/tmp/warmtrace XLA_PYTHON_CLIENT_MEM_FRACTION=0.1 profiles $part ) &
-    done
-    wait; log "compiled wide64 wide64bf" ) &
-  ARMS=wide64bf AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  wait
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache \
-      JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0 XLA_PYTHON_CLIENT_MEM_FRACTION=0.6
-    profiles wide64 wide64bf )
+  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bf )
+  ARMS=wide64bf AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   touch $R/DONE
   exit 0
 fi
