@@ -26,7 +26,8 @@ from mjx_assist.training.run_log import ProgressBar
 
 STARTS = ("staggered", "lockstep")
 TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size",
-             "pi_lr", "q_lr", "info_every", "info_lr", "matmul_precision")
+             "pi_lr", "q_lr", "info_every", "info_lr", "matmul_precision",
+             "compute_dtype")
 LTD3_FLAGS = ("info_every", "info_lr")
 
 
@@ -57,6 +58,8 @@ def parse(argv=None):
     td3.add_argument("--q-lr", type=float, help="Adam learning rate of the twin critics (Spinning Up's 1e-3)")
     td3.add_argument("--info-every", type=int, help="LTD3: gradient updates between information steps (the paper's 5)")
     td3.add_argument("--info-lr", type=float, help="LTD3: Adam learning rate of the information step (3e-4)")
+    td3.add_argument("--compute-dtype", help="the networks' compute dtype: float32 or bfloat16 (mixed precision; "
+                     "parameters and losses stay float32); default float32")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "
                      "tensorfloat32 or bf16 (bfloat16 operands, float32 sums); default: JAX's setting")
     p.add_argument("--seed", type=int, default=0)

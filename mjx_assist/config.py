@@ -154,6 +154,10 @@ class TD3Config:
     [1 − clip, 1 + clip], with Q the target critics' min at (s, μ(s, z), z)."""
     posterior_hidden: tuple[int, ...] = (256, 256)
     """LTD3: hidden units of the posterior's ReLU MLP, a regression of z on (s, a)."""
+    compute_dtype: str = "float32"
+    """The dtype the actors', critics' and posterior's layers compute in: "float32", or "bfloat16" (mixed
+    precision: parameters, optimiser state, losses and outputs stay float32; activations and matrix products
+    in bfloat16, which halves the activations' memory traffic, most of a fast update's time: docs/benchmarks.md)."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;
@@ -257,6 +261,8 @@ class TrainConfig:
                             ("td3.policy_delay", t.policy_delay), ("td3.embed_max", t.embed_max),
                             ("td3.info_every", t.info_every)]:
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
+        _check(t.compute_dtype in ("float32", "bfloat16"),
+               f"td3.compute_dtype must be 'float32' or 'bfloat16', got {t.compute_dtype!r}")
         _check(t.matmul_precision in MATMUL_PRECISIONS, f"td3.matmul_precision must be one of "
                f"{', '.join(repr(k) for k in MATMUL_PRECISIONS)}, got {t.matmul_precision!r}")
         for name, hidden in [("td3.hidden", t.hidden), ("td3.posterior_hidden", t.posterior_hidden)]:

@@ -89,6 +89,8 @@ profiles() {
       # the learners' updates alone in TF32 and in bfloat16 (float32 sums): td3.matmul_precision
       wide64tf) $B $W --matmul-precision tensorfloat32 --profile $T/wide64tf > $R/bench_profile_wide64tf.log 2>&1 ;;
       wide64bf) $B $W --matmul-precision bf16 --profile $T/wide64bf > $R/bench_profile_wide64bf.log 2>&1 ;;
+      # mixed precision: the networks compute in bfloat16 (activations too), parameters and losses float32
+      wide64bfc) $B $W --compute-dtype bfloat16 --profile $T/wide64bfc > $R/bench_profile_wide64bfc.log 2>&1 ;;
     esac
     log "bench_train --profile $part rc=$?"
   done
@@ -190,15 +192,28 @@ if [ "${JOB:-}" = next ]; then
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   exit 0
 fi
-# JOB=bfonly: a short lease for issue 23's bf16 question: wide64 at JAX's default and with the updates in bfloat16,
-# compiled at once into a cache, then profiled one at a time alone on the GPU (~4 min); then wide64 with bf16
-# updates trained (3 seeds x 2 M) and evaluated (~5 min), which a short lease loses.
+# JOB=bfonly: a short lease for issue 23's cheaper update: wide64 at JAX's default, with the updates' dot products
+# in bfloat16 (td3.matmul_precision) and with the networks computing in bfloat16 (td3.compute_dtype), compiled at
+# once into a cache, then profiled one at a time alone on the GPU (~4 min); then the faster of the two bf16 arms,
+# if it beats wide64 by 10 %, trained (3 seeds x 2 M) and evaluated (~5 min), which a short lease loses.
 if [ "${JOB:-}" = bfonly ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bf )
-  ARMS=wide64bf AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bf wide64bfc )
+  arm=$(python3 - $R/bench_profile.jsonl <<'PY'
+import json, sys
+t = {}
+for line in open(sys.argv[1]):
+    d = json.loads(line)
+    key = "wide64bfc" if d.get("td3_compute_dtype") == "bfloat16" else "wide64bf" if d.get("td3_matmul_precision") else "wide64"
+    t[key] = d["s_per_epoch"]
+best = min((k for k in ("wide64bf", "wide64bfc") if k in t), key=t.get, default=None)
+print(best if best and "wide64" in t and t[best] < 0.9 * t["wide64"] else "")
+PY
+)
+  log "arm to train: ${arm:-none}"
+  [ -z "$arm" ] || ARMS=$arm AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   touch $R/DONE
   exit 0
 fi

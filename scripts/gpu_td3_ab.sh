@@ -34,6 +34,8 @@ declare -A FLAGS=(
   [wide128]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125"
   # wide64 with the updates' matrix products in bfloat16 (float32 sums): does the cheaper update learn as well?
   [wide64bf]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --matmul-precision bf16"
+  # wide64 with the networks computing in bfloat16 (mixed precision: parameters and losses stay float32)
+  [wide64bfc]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --compute-dtype bfloat16"
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   # TD3-LTD3 with the information step as strong beside the actor's as in the LTD3 reference code (there
   # both at 3e-4, every 4th and 2nd update: half; the preset's 3e-4 every 5th against 1e-3 every 2nd: 0.12):

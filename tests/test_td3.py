@@ -325,6 +325,28 @@ def test_matmul_precision_reaches_the_updates_only(tmp_path):
         probe_cfg(tmp_path, td3=dataclasses.replace(SMALL, matmul_precision="fp8"))
 
 
+def test_bfloat16_compute_keeps_float32_parameters_and_close_losses():
+    # mixed precision: the same float32 parameters from the same key, float32 outputs, bf16 activations
+    f32 = TD3Learner(3, 2, dataclasses.replace(SMALL, hidden=(256, 256)), latent_dim=2)
+    bf16 = TD3Learner(3, 2, dataclasses.replace(SMALL, hidden=(256, 256), compute_dtype="bfloat16"), latent_dim=2)
+    key = jax.random.PRNGKey(3)
+    s32, s16 = f32.init(key), bf16.init(key)
+    assert all(jnp.array_equal(a, b) for a, b in zip(jax.tree.leaves(s32), jax.tree.leaves(s16)))
+    batch = batch_of(512, latent_dim=2)
+    a32, a16 = f32.mean_action(s32.params, batch["obs"], batch["z"]), bf16.mean_action(s16.params, batch["obs"], batch["z"])
+    assert a16.dtype == jnp.float32 and 0 < float(jnp.abs(a32 - a16).max()) < 0.05
+    hlo = jax.jit(lambda p: bf16.q_net.apply(p, batch["obs"], a16, batch["z"])).lower(s16.params["q"]).as_text()
+    assert "bf16" in hlo
+    n32, m32 = jax.jit(f32.update)(s32, batch, batch, key, jnp.int32(0))
+    n16, m16 = jax.jit(bf16.update)(s16, batch, batch, key, jnp.int32(0))
+    assert all(x.dtype == jnp.float32 for x in jax.tree.leaves(n16.params))
+    for k in ("q_loss", "pi_loss", "info_loss"):
+        assert m16[k].dtype == jnp.float32
+        np.testing.assert_allclose(m16[k], m32[k], rtol=0.05)
+    with pytest.raises(ValueError, match="td3.compute_dtype must be"):
+        probe_cfg(pathlib.Path("/tmp"), td3=dataclasses.replace(SMALL, compute_dtype="float16"))
+
+
 def test_the_adversary_picks_the_style_its_critic_values_least():
     # critics fitted (γ = 0) to a reward of z1 + z2: their value is lowest at z = (-1, -1)
     cfg = dataclasses.replace(SMALL, gamma=0.0)

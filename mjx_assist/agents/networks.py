@@ -11,6 +11,7 @@ biases of the policy mean's output layer: a small value starts the policy near a
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import distrax
 import flax.linen as nn
@@ -31,8 +32,9 @@ def _scaled(init, scale: float):
     return lambda key, shape, dtype=jnp.float32: scale * init(key, shape, dtype)
 
 
-def dense(features: int, fan_in: int, init: str, scale: float = 1.0) -> nn.Dense:
-    """A Dense layer initialised as `init` names, its initial weights and biases times `scale`."""
+def dense(features: int, fan_in: int, init: str, scale: float = 1.0, dtype=None) -> nn.Dense:
+    """A Dense layer initialised as `init` names, its initial weights and biases times `scale`; `dtype`: the
+    dtype it computes in (its parameters stay float32)."""
     if init == "spinning_up":
         bound = 1.0 / fan_in**0.5
         kernel, bias = _symmetric_uniform(bound), _symmetric_uniform(bound)
@@ -40,7 +42,7 @@ def dense(features: int, fan_in: int, init: str, scale: float = 1.0) -> nn.Dense
         kernel, bias = nn.initializers.lecun_normal(), nn.initializers.zeros_init()
     else:
         raise ValueError(f"unknown init {init!r}; valid: {', '.join(INITS)}")
-    return nn.Dense(features, kernel_init=_scaled(kernel, scale), bias_init=_scaled(bias, scale))
+    return nn.Dense(features, kernel_init=_scaled(kernel, scale), bias_init=_scaled(bias, scale), dtype=dtype)
 
 
 class MLP(nn.Module):
@@ -104,30 +106,34 @@ def gaussian_log_prob(x, mean, log_std):
 # ------------------------------------------------------------------------------------------ TD3 / LTD3
 # ReLU MLPs with PyTorch's default init, as Spinning Up's TD3 and the reference LTD3 have. With a latent
 # (LTD3), z first passes through its own linear layer to min(obs_dim, embed_max) units and a ReLU, then
-# joins the input, in the actor and in each twin critic.
+# joins the input, in the actor and in each twin critic. `dtype` (td3.compute_dtype): the dtype the layers
+# compute in; parameters, their initial values and every output stay float32.
 
 
 class ReluMLP(nn.Module):
     hidden: Sequence[int]
     out: int
+    dtype: Any = None
 
     @nn.compact
     def __call__(self, x):
         for h in self.hidden:
-            x = nn.relu(dense(h, x.shape[-1], "spinning_up")(x))
-        return dense(self.out, x.shape[-1], "spinning_up")(x)
+            x = nn.relu(dense(h, x.shape[-1], "spinning_up", dtype=self.dtype)(x))
+        return dense(self.out, x.shape[-1], "spinning_up", dtype=self.dtype)(x).astype(jnp.float32)
 
 
 class LatentEmbed(nn.Module):
     """[obs, relu(W z + b)], or obs alone without a latent."""
 
     units: int
+    dtype: Any = None
 
     @nn.compact
     def __call__(self, obs, z):
         if not z.shape[-1]:
             return obs
-        return jnp.concatenate([obs, nn.relu(dense(self.units, z.shape[-1], "spinning_up")(z))], axis=-1)
+        embedded = nn.relu(dense(self.units, z.shape[-1], "spinning_up", dtype=self.dtype)(z))
+        return jnp.concatenate([obs.astype(embedded.dtype), embedded], axis=-1)
 
 
 class DeterministicActor(nn.Module):
@@ -137,11 +143,12 @@ class DeterministicActor(nn.Module):
     action_dim: int
     embed_units: int
     limit: float = 1.0
+    dtype: Any = None
 
     @nn.compact
     def __call__(self, obs, z):
-        x = LatentEmbed(self.embed_units)(obs, z)
-        return self.limit * jnp.tanh(ReluMLP(self.hidden, self.action_dim)(x))
+        x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
+        return self.limit * jnp.tanh(ReluMLP(self.hidden, self.action_dim, self.dtype)(x))
 
 
 class TwinCritic(nn.Module):
@@ -149,11 +156,13 @@ class TwinCritic(nn.Module):
 
     hidden: Sequence[int]
     embed_units: int
+    dtype: Any = None
 
     @nn.compact
     def __call__(self, obs, action, z):
         qs = []
         for _ in range(2):
-            x = jnp.concatenate([LatentEmbed(self.embed_units)(obs, z), action], axis=-1)
-            qs.append(ReluMLP(self.hidden, 1)(x)[..., 0])
+            x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
+            x = jnp.concatenate([x, action.astype(x.dtype)], axis=-1)
+            qs.append(ReluMLP(self.hidden, 1, self.dtype)(x)[..., 0])
         return qs[0], qs[1]

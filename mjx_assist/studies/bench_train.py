@@ -117,6 +117,7 @@ def main(argv=None):
     p.add_argument("--num-seeds", type=int, default=1, help="seeds vmapped in one run, as train.py --num-seeds")
     p.add_argument("--batch-size", type=int, help="TD3 methods: transitions per update; default: the preset's")
     p.add_argument("--update-ratio", type=float, help="TD3 methods: updates per transition; default: the preset's")
+    p.add_argument("--compute-dtype", help="TD3 methods: td3.compute_dtype (float32, bfloat16); default float32")
     p.add_argument("--matmul-precision", help="TD3 methods: td3.matmul_precision of the updates (float32, "
                    "tensorfloat32, bf16); default: JAX's setting")
     p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
@@ -130,7 +131,8 @@ def main(argv=None):
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
-                             ("matmul_precision", args.matmul_precision)) if v is not None}
+                             ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype))
+           if v is not None}
     jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
     print(f"| impl | method | seeds | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
@@ -161,6 +163,8 @@ def main(argv=None):
                                     "xla_flags": os.environ.get("XLA_FLAGS", ""),
                                     "matmul_precision": jax.config.jax_default_matmul_precision,
                                     "td3_matmul_precision": cfg.td3.matmul_precision
+                                    if METHODS[method].off_policy else None,
+                                    "td3_compute_dtype": cfg.td3.compute_dtype
                                     if METHODS[method].off_policy else None}) + "\n")
 
 
