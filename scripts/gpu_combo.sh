@@ -196,11 +196,12 @@ fi
 # in bfloat16 (td3.matmul_precision) and with the networks computing in bfloat16 (td3.compute_dtype), compiled at
 # once into a cache, then profiled one at a time alone on the GPU (~4 min); then the faster of the two bf16 arms,
 # if it beats wide64 by 10 %, trained (3 seeds x 2 M) and evaluated (~5 min), which a short lease loses.
+# BF_PARTS: the arms to profile; NO_TRAIN=1: profiles only.
 if [ "${JOB:-}" = bfonly ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
   nvidia-smi > $R/nvidia-smi.txt 2>&1
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bf wide64bfc )
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached ${BF_PARTS:-wide64 wide64bf wide64bfc} )
   arm=$(python3 - $R/bench_profile.jsonl <<'PY'
 import json, sys
 t = {}
@@ -213,7 +214,7 @@ print(best if best and "wide64" in t and t[best] < 0.9 * t["wide64"] else "")
 PY
 )
   log "arm to train: ${arm:-none}"
-  [ -z "$arm" ] || ARMS=$arm AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  [ -z "$arm" ] || [ -n "${NO_TRAIN:-}" ] || ARMS=$arm AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   touch $R/DONE
   exit 0
 fi
