@@ -89,6 +89,7 @@ profiles() {
       # the learners' updates alone in TF32 and in bfloat16 (float32 sums): td3.matmul_precision
       wide64tf) $B $W --matmul-precision tensorfloat32 --profile $T/wide64tf > $R/bench_profile_wide64tf.log 2>&1 ;;
       wide64bf) $B $W --matmul-precision bf16 --profile $T/wide64bf > $R/bench_profile_wide64bf.log 2>&1 ;;
+      ppo) $B --method ppo-lppo-adv --profile $T/ppo > $R/bench_profile_ppo.log 2>&1 ;;
       # mixed precision: the networks compute in bfloat16 (activations too), parameters and losses float32
       wide64bfc) $B $W --compute-dtype bfloat16 --profile $T/wide64bfc > $R/bench_profile_wide64bfc.log 2>&1 ;;
     esac
@@ -190,6 +191,43 @@ if [ "${JOB:-}" = next ]; then
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed_cached td3ppo wide wide64 wide128 )
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  exit 0
+fi
+# JOB=next4: what 2026-12-23's lease lost (the machine was released mid-job), in the order of what decides the most:
+# (A) issue 23's update cost: wide64 at JAX's default and with the networks in bfloat16 (td3.compute_dtype), and
+#     PPO-LPPO-adv, compiled at once (3 processes) into a cache, then profiled one at a time alone (~5 min);
+# (B) issues 22 and 23 together: wide64 and PPO-LPPO-adv on both backends (a process each), JAX programs from the
+#     cache (~3 min): does TD3 on MuJoCo Warp meet PPO's wall time on either backend;
+# (C) issue 22: warp_profile (where Warp's time goes, ~3 min), then the other robots' env speed on both backends at
+#     16 384 envs (~4 min), then Jaco's --variant costs on Warp (~2 min);
+# (D) wide64 trained on MuJoCo Warp (3 seeds x 2 M) and evaluated (~4 min), which a short lease loses first.
+# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 ((A) needs none of it).
+if [ "${JOB:-}" = next4 ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bfc ppo )
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+    # wide64's env flags would change PPO's epoch too: one process each
+    BT="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --impl warp jax"
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BT --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+      --update-ratio 0.015625 --out $R/bench_train.jsonl > $R/bench_train_wide64_warp.log 2>&1
+    log "bench_train wide64 warp jax rc=$?"
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BT --method ppo-lppo-adv --out $R/bench_train.jsonl > $R/bench_train_ppo_warp.log 2>&1
+    log "bench_train ppo warp jax rc=$?"
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco \
+      --batch 8192 32768 65536 --trace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
+    log "warp_profile rc=$?" )
+  ROBOTS="pr2 baxter sawyer" SPECS="jax warp:16384" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
+  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+    python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
+      --variant faithful no_food_food iterations_1 no_contacts --out $R/bench_impl.jsonl > $R/bench_variant.log 2>&1
+    log "bench variants warp rc=$?" )
+  unset JAX_COMPILATION_CACHE_DIR
+  rm -f $R/TRAINED
+  ARMS=wide64warp AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  touch $R/DONE
   exit 0
 fi
 # JOB=bfonly: a short lease for issue 23's cheaper update: wide64 at JAX's default, with the updates' dot products

@@ -34,6 +34,8 @@ declare -A FLAGS=(
   [wide128]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125"
   # wide64 with the updates' matrix products in bfloat16 (float32 sums): does the cheaper update learn as well?
   [wide64bf]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --matmul-precision bf16"
+  # wide64 on MuJoCo Warp (issues 22 and 23: its env part is the larger share of a wide epoch)
+  [wide64warp]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --impl warp"
   # wide64 with the networks computing in bfloat16 (mixed precision: parameters and losses stay float32)
   [wide64bfc]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --compute-dtype bfloat16"
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
