@@ -50,10 +50,14 @@ def test_kernels_replayed_from_a_command_buffer_count_in_their_fusions_scope(mon
         "}"])
     events = [("command_buffer_9", 0, 3_000_000, "loop_add_fusion_3"),
               ("command_buffer_9", 3_000_000, 1_000_000, "input_reduce_fusion_7"),
-              ("command_buffer_9", 4_000_000, 500_000, "memcpy32_post"),
-              ("input_reduce_fusion.7", 5_000_000, 2_000_000, "input_reduce_fusion_7")]
+              ("command_buffer_9", 4_000_000, 500_000, "sm90_xmma_gemm_f32f32_tf32f32_f32_nn"),
+              ("input_reduce_fusion.7", 5_000_000, 2_000_000, "input_reduce_fusion_7"),
+              ("command_buffer_4", 7_000_000, 250_000, "memcpy32_post")]
     monkeypatch.setattr(trace_summary, "device_events", lambda _: events)
     out = trace_summary.summarize("unused", hlo)
-    assert out["scopes"]["updates"] == {"ms": 3.0, "events": 1}
+    # the GEMM (no instruction of its own) takes the scope of most of its buffer's named time; a buffer with no
+    # named kernel stays "other"
+    assert out["scopes"]["updates"] == {"ms": 3.5, "events": 2}
     assert out["scopes"]["rollout"] == {"ms": 3.0, "events": 2}
-    assert out["scopes"]["other"] == {"ms": 0.5, "events": 1}
+    assert out["scopes"]["other"] == {"ms": 0.25, "events": 1}
+    assert {t["op"]: t["scope"] for t in out["top"]}["loop_add_fusion_3"] == "updates"

@@ -103,18 +103,30 @@ def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int 
     per = {s: [0.0, 0] for s in (*scopes, "other")}
     by_op = collections.Counter()
     kernels = collections.defaultdict(collections.Counter)  # per instruction: its kernels' names and counts
-    # on a GPU, kernels replayed from a command buffer (a CUDA graph) report the buffer as their instruction; the
-    # kernel's own name is then its fusion's instruction name, "." and "-" written "_"
+    # On a GPU, kernels replayed from a command buffer (a CUDA graph) report the buffer as their instruction. A
+    # fused kernel's own name is then its fusion's instruction name ("." and "-" written "_"); the buffer's other
+    # kernels (cuBLAS GEMMs, copies) take the scope that most of its named kernels' time has.
     kernel_scope = {_kernel_name(k): v for k, v in where.items()}
-    for name, _, dur, kernel in events:
-        if name not in where and name.split(":")[0] not in where and _kernel_name(kernel) in kernel_scope:
-            name = kernel
-            where.setdefault(name, kernel_scope[_kernel_name(kernel)])
-        scope = where.get(name, where.get(name.split(":")[0], "other"))
+
+    def own(name, kernel):
+        for n in (name, name.split(":")[0]):
+            if n in where:
+                return name, where[n]
+        return (kernel, kernel_scope[_kernel_name(kernel)]) if _kernel_name(kernel) in kernel_scope else (name, None)
+
+    resolved = [own(name, kernel) for name, _, _, kernel in events]
+    named_in_buffer = collections.defaultdict(collections.Counter)
+    for (name, _, dur, _), (op, scope) in zip(events, resolved):
+        if scope and op != name:
+            named_in_buffer[name][scope] += dur
+    buffer_scope = {name: c.most_common(1)[0][0] for name, c in named_in_buffer.items()}
+    for (name, _, dur, kernel), (op, scope) in zip(events, resolved):
+        scope = scope or buffer_scope.get(name, "other")
+        where.setdefault(op, scope)
         per[scope][0] += dur / 1e6
         per[scope][1] += 1
-        by_op[name] += dur / 1e6
-        kernels[name][kernel] += 1
+        by_op[op] += dur / 1e6
+        kernels[op][kernel] += 1
     start = min(e[1] for e in events)
     end = max(e[1] + e[2] for e in events)
     return {"events": len(events), "busy_ms": sum(v[0] for v in per.values()), "span_ms": (end - start) / 1e6,
