@@ -39,6 +39,8 @@ def parse(argv=None):
     p.add_argument("--robot-angles", default="wrapped",
                    help="caregiver's arm angles in its observation: wrapped (as upstream) or sincos (a deviation)")
     p.add_argument("--impl", default="jax", help=f"physics backend: {', '.join(IMPLS)} (MuJoCo Warp; needs warp-lang)")
+    p.add_argument("--physics-precision", default="", choices=("", "float32"),
+                   help="float32: the env's dot products in full float32 (on a GPU JAX's default may run them in TF32)")
     p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")
     p.add_argument("--pi-out-scale", type=float, help="factor on the policy output layer's initial weights; "
                    "default 0.01")
@@ -119,7 +121,8 @@ def parse(argv=None):
             if args.starts not in STARTS:
                 p.error(f"unknown starts {args.starts!r}; valid: {', '.join(STARTS)}")
             run["stagger_starts"] = args.starts == "staggered"
-        env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles, impl=args.impl)
+        env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles, impl=args.impl,
+                        matmul_precision=args.physics_precision)
         ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
         cfg = TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run)
         td3 = {k: v for k in TD3_FLAGS if (v := getattr(args, k)) is not None}

@@ -11,7 +11,7 @@ import json
 from dataclasses import dataclass, field
 
 from mjx_assist.agents.networks import INITS
-from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES, ROBOT_ANGLES
+from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES, PHYSICS_PRECISIONS, ROBOT_ANGLES
 from mjx_assist.envs.physics import IMPLS
 from mjx_assist.envs.robots import ROBOTS
 
@@ -32,6 +32,10 @@ class EnvConfig:
     impl: str = "jax"
     """Physics backend: "jax" (MJX) or "warp" (MuJoCo Warp through MJX; needs warp-lang, the `warp` extra).
     The same scenes and env code; docs/fidelity.md ("MuJoCo Warp backend") lists what differs."""
+    matmul_precision: str = ""
+    """The env's float32 dot products (MJX's physics, the servo, the reward): "" keeps JAX's setting, which on an
+    H100 runs them in TF32 (a 10-bit mantissa; docs/benchmarks.md: it moves single envs' trajectories within a
+    step); "float32" computes them in full float32, the physics the CPU parity suite checks."""
 
 
 @dataclass(frozen=True)
@@ -224,6 +228,8 @@ class TrainConfig:
         _choice("env.human", self.env.human, HUMAN_MODES)
         _choice("env.robot_angles", self.env.robot_angles, ROBOT_ANGLES)
         _choice("env.impl", self.env.impl, IMPLS)
+        _check(self.env.matmul_precision in PHYSICS_PRECISIONS,
+               f"env.matmul_precision must be '' or 'float32', got {self.env.matmul_precision!r}")
         _choice("ppo.init", self.ppo.init, INITS)
         p, z, r = self.ppo, self.latent, self.run
         for name, value in [("ppo.pi_lr", p.pi_lr), ("ppo.vf_lr", p.vf_lr), ("ppo.target_kl", p.target_kl),

@@ -468,3 +468,21 @@ def test_render_video(jaco, tmp_path):
     write_video(frames, path, fps=10)
     back = imageio.mimread(str(path))
     assert len(back) == 3 and back[0].shape == (120, 160, 3)
+
+
+def test_float32_physics_reaches_every_dot_of_reset_and_step():
+    # env.matmul_precision "float32": every dot product the env traces is full float32 (on an H100 JAX's
+    # default runs them in TF32); the default leaves them to JAX
+    key, action = jax.random.PRNGKey(0), {"robot": jnp.zeros(7), "human": jnp.zeros(4)}
+
+    def dots(env):
+        state = jax.eval_shape(env.reset, key)
+        lines = [line for fn, args in ((env.reset, (key,)), (env.step, (state, action)))
+                 for line in jax.jit(fn).lower(*args).as_text().splitlines() if "dot_general" in line]
+        return len(lines), sum("precision = [HIGHEST, HIGHEST]" in line for line in lines)
+
+    n, highest = dots(make_env("jaco", matmul_precision="float32"))
+    n0, highest0 = dots(make_env("jaco"))
+    assert n == n0 > 0 and highest == n and highest0 < n0
+    with pytest.raises(ValueError, match="unknown matmul_precision 'tf32'"):
+        make_env("jaco", matmul_precision="tf32")

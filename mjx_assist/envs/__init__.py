@@ -41,9 +41,10 @@ def make_env(name: str, human: str | None = None, **kwargs) -> FeedingEnv:
 
 
 def env_for(cfg, worlds: int | None = None) -> FeedingEnv:
-    """The feeding env an EnvConfig describes (robot, person mode, angle form, backend); `worlds`: under
+    """The feeding env an EnvConfig describes (robot, person mode, angle form, backend, precision); `worlds`: under
     MuJoCo Warp the most envs stepped together (TrainConfig.env_worlds for a run's own batch)."""
-    return make_env(cfg.robot, human=cfg.human, robot_angles=cfg.robot_angles, impl=cfg.impl, worlds=worlds)
+    return make_env(cfg.robot, human=cfg.human, robot_angles=cfg.robot_angles, impl=cfg.impl, worlds=worlds,
+                    matmul_precision=cfg.matmul_precision)
 
 
 __all__ = [

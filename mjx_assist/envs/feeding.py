@@ -7,6 +7,7 @@ step; the reward is shared. Observations, reward terms and bookkeeping follow `s
 
 from __future__ import annotations
 
+import contextlib
 import math
 from typing import Any
 
@@ -38,6 +39,9 @@ HUMAN_MODES = ("active", "static")
 # How the robot observation carries the arm angles: "wrapped" to [-pi, pi) as upstream (spec 6, 9.3), or
 # "sincos", the sine and cosine of each, which stay continuous where Jaco's joints cross pi.
 ROBOT_ANGLES = ("wrapped", "sincos")
+# the float32 dot products of reset and step: "" leaves JAX's setting (on an H100 its default runs them in TF32,
+# docs/benchmarks.md), "float32" makes them full float32, as the CPU parity suite checks the physics
+PHYSICS_PRECISIONS = ("", "float32")
 # Food status codes.
 IN_PLAY, EATEN, SPILLED = 0, 1, 2
 
@@ -71,6 +75,7 @@ class FeedingEnv:
         robot_angles: str = "wrapped",
         impl: str = "jax",
         worlds: int | None = None,
+        matmul_precision: str = "",
     ):
         """`model_edit(mj_model)`, if given, changes both compiled scenes in place before they go to MJX
         (the benchmark uses it to measure what each physics setting costs). `robot_angles="sincos"` is a
@@ -82,6 +87,9 @@ class FeedingEnv:
             raise ValueError(f"unknown human mode {human!r}; valid: {', '.join(HUMAN_MODES)}")
         if robot_angles not in ROBOT_ANGLES:
             raise ValueError(f"unknown robot_angles {robot_angles!r}; valid: {', '.join(ROBOT_ANGLES)}")
+        if matmul_precision not in PHYSICS_PRECISIONS:
+            raise ValueError(f"unknown matmul_precision {matmul_precision!r}; valid: '', 'float32'")
+        self.matmul_precision = matmul_precision
         self.robot_angles = robot_angles
         self.robot = robot
         self.spec = robot_spec(robot)
@@ -174,6 +182,18 @@ class FeedingEnv:
 
     # ----------------------------------------------------------------------------------------------- reset
     def reset(self, key: jax.Array) -> FeedingState:
+        with self._precision():
+            return self._reset(key)
+
+    def step(self, state: FeedingState, action: dict) -> FeedingState:
+        with self._precision():
+            return self._step(state, action)
+
+    def _precision(self):
+        """The context reset and step are traced in: float32 dot products if asked, else JAX's setting."""
+        return jax.default_matmul_precision("float32") if self.matmul_precision else contextlib.nullcontext()
+
+    def _reset(self, key: jax.Array) -> FeedingState:
         key_bank, key_imp, key_lim, key_head, key_trem = jax.random.split(key, 5)
         idx = jax.random.randint(key_bank, (), 0, self.bank_size)
         female = self.bank["female"][idx]
@@ -215,7 +235,7 @@ class FeedingEnv:
         return FeedingState(d, self._observe(d, forces), jnp.zeros(()), jnp.zeros((), bool), metrics, info)
 
     # ------------------------------------------------------------------------------------------------ step
-    def step(self, state: FeedingState, action: dict) -> FeedingState:
+    def _step(self, state: FeedingState, action: dict) -> FeedingState:
         a_r, a_h = self._check_action(action)
         info, d = state.info, state.data
         m = self.model(info)
