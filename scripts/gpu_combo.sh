@@ -200,7 +200,8 @@ fi
 #     cache (~3 min): does TD3 on MuJoCo Warp meet PPO's wall time on either backend;
 # (C) issue 22: warp_profile (where Warp's time goes, ~3 min), then the other robots' env speed on both backends at
 #     16 384 envs (~4 min), then Jaco's --variant costs on Warp (~2 min);
-# (D) wide64 trained on MuJoCo Warp (3 seeds x 2 M) and evaluated (~4 min), which a short lease loses first.
+# (D) wide64 trained on MuJoCo Warp (3 seeds x 2 M) and evaluated (~4 min); (E) the env's speed at full float32
+# against JAX's default (TF32), alone (~3 min). A short lease loses (E) first, then (D).
 # warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 ((A) needs none of it).
 if [ "${JOB:-}" = next4 ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
@@ -227,6 +228,11 @@ if [ "${JOB:-}" = next4 ]; then
   unset JAX_COMPILATION_CACHE_DIR
   rm -f $R/TRAINED
   ARMS=wide64warp AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  # (E) what full float32 costs the JAX env alone on the GPU (env.matmul_precision "float32")
+  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+    python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
+      --out $R/precision.jsonl > $R/precision.log 2>&1
+    log "precision rc=$?" )
   touch $R/DONE
   exit 0
 fi
