@@ -201,7 +201,8 @@ fi
 # (C) issue 22: warp_profile (where Warp's time goes, ~3 min), then the other robots' env speed on both backends at
 #     16 384 envs (~4 min), then Jaco's --variant costs on Warp (~2 min);
 # (D) wide64 trained on MuJoCo Warp (3 seeds x 2 M) and evaluated (~4 min); (E) the env's speed at full float32
-# against JAX's default (TF32), alone (~3 min). A short lease loses (E) first, then (D).
+# against JAX's default (TF32), alone (~3 min); (F) every robot on Warp at 1 024, 4 096 and 32 768 envs (~5 min).
+# A short lease loses (F) first, then (E), then (D).
 # warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 ((A) needs none of it).
 if [ "${JOB:-}" = next4 ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
@@ -233,6 +234,9 @@ if [ "${JOB:-}" = next4 ]; then
     python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
       --out $R/precision.jsonl > $R/precision.log 2>&1
     log "precision rc=$?" )
+  # (F) issue 22's batch sweep on Warp for every robot (its kernels compile in seconds; 16 384 ran in (C))
+  ROBOTS="jaco pr2 baxter sawyer" SPECS="warp:1024;warp:4096;warp:32768" ENV_ONLY=1 NO_DONE=1 \
+    bash /tmp/whl/gpu_impl_bench.sh
   touch $R/DONE
   exit 0
 fi
