@@ -266,51 +266,6 @@ PY
   touch $R/DONE
   exit 0
 fi
-# JOB=next3: the lease after 2026-12-22's second, with td3.matmul_precision (issue 23: are the updates' GEMMs TF32
-# or float32, and what TF32 or bfloat16 in the learners alone buys): profiles of the preset, PPO-LPPO-adv and
-# wide64 at JAX's default, at true float32 everywhere, and with the updates alone in TF32 and in bf16, compiled at
-# once into a cache and then traced one at a time (~5 min); the precision study of the env's physics beside the
-# compiles (its divergence is the point; its speeds there are shared, ~3 min); warp22's stages without Baxter's
-# soak, done (issue 22, ~13 min); then wide64 with bf16 updates trained and evaluated (does it learn as wide64,
-# 3 seeds x 2 M, ~5 min); last, the ltd3info arm alone (~6 min), which a short lease loses first.
-# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1.
-if [ "${JOB:-}" = next3 ]; then
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.25 python -m mjx_assist.studies.precision --robot jaco --batch 4096 --steps 50 \
-        --precisions highest default tensorfloat32 --out $R/precision.jsonl > $R/precision.log 2>&1
-      log "precision rc=$?" ) &
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bf wide64tf wide64hi td3ppo )
-  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
-  for arm in wide64bf ltd3info; do
-    rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
-    ARMS=$arm AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  done
-  touch $R/DONE
-  exit 0
-fi
-# JOB=next2: the lease after 2026-12-22's second (docs/results.md, "A wider env batch and fewer updates"). Issue
-# 23: where the epoch's time goes, the preset's, wide64's (also with true float32 matmuls) and PPO-LPPO-adv's
-# (profiles, ~7 min); whether the GPU's default matmul precision moves the env's physics (studies/precision.py,
-# ~3 min); what JOB=warp22 lists after its soak (issue 22, ~14 min; each stage's lines come back as it ends);
-# last, the ltd3info arm alone (TD3-LTD3 at the reference code's information pace, 3 seeds x 2 M, then
-# eval.py --diversity; ~6 min), which the lease before stopped and which a short lease loses first.
-# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1.
-if [ "${JOB:-}" = next2 ]; then
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-    profiles td3ppo wide64 wide64hi
-    python -m mjx_assist.studies.precision --robot jaco --batch 4096 --steps 50 \
-      --precisions highest default tensorfloat32 --out $R/precision.jsonl > $R/precision.log 2>&1
-    log "precision rc=$?" )
-  NO_SOAK=1 NO_DONE=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
-  rm -f $R/TRAINED  # gpu_td3_ab.sh's own marker
-  ARMS=ltd3info AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  touch $R/DONE
-  exit 0
-fi
 # JOB=warp22: what issue 22 still lacks, in the order that decides the default backend first: Baxter's 10^7-step
 # soak on both backends (are the deep contacts Warp's or the scene's), where Warp's time goes (studies/
 # warp_profile.py: its own step, mjx.step, the env, and its event trace), TD3-TD3's training speed on both, the
@@ -333,7 +288,7 @@ if [ "${JOB:-}" = warp22 ]; then
     python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
       --variant faithful no_food_food iterations_1 no_contacts --out $R/bench_impl.jsonl > $R/bench_variant.log 2>&1
     log "bench variants warp rc=$?" )
-  [ -n "${NO_DONE:-}" ] || touch $R/DONE  # a combined job (JOB=next2) goes on
+  [ -n "${NO_DONE:-}" ] || touch $R/DONE  # a job that runs it as a stage goes on
   exit 0
 fi
 # JOB=avgab: issue 23's snapshot question (docs/results.md: one checkpoint of TD3's online actor can be far from
