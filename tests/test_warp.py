@@ -338,7 +338,7 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
     jax.tree.map(np.testing.assert_array_equal, own.params, on_jax.params)
 
 
-def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd):
+def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd, tmp_path):
     """studies/warp_profile.py: its layer 1 (MuJoCo Warp's own step) and layer 2 (mjx.step, as the env calls it)
     step the same physics from the env's own resets: bit for bit over the first substeps, with the same
     contacts and constraint rows, and layer 1 is as quiet as the env about the solver's iteration limit (its
@@ -355,11 +355,42 @@ def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd):
         np.testing.assert_array_equal(raw.qpos(), np.asarray(data.qpos))
         assert int(raw.d.nacon.numpy()[0]) == int(np.asarray(data._impl.nacon).ravel()[0]) > 0
         np.testing.assert_array_equal(raw.d.nefc.numpy(), np.asarray(data._impl.nefc).ravel())
-    warp_profile.main(["--batch", "2", "--substeps", "5", "--repeats", "1"])
+    warp_profile.main(["--batch", "2", "--substeps", "5", "--repeats", "1", "--device-trace", str(tmp_path)])
     out = capfd.readouterr().out
     assert "iterations limit" not in out
     rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
     assert [r["layer"] for r in rows] == list(warp_profile.LAYERS)
     assert all(r["batch"] == 2 and r["physics_steps_per_s"] > 0 for r in rows)
+    # on CPU the trace holds the XLA ops of the JAX layers (Warp's own CPU kernels are none of them); the env
+    # step runs more of them than the bare substeps
+    traces = {r["layer"]: r["device_trace"] for r in rows}
+    assert traces["warp"] == {"events": 0}
+    assert 0 < traces["mjx"]["events"] < traces["env"]["events"]
+    assert traces["env"]["top"][0]["ms"] > 0 and traces["env"]["span_ms"] > 0
     with pytest.raises(SystemExit):
         warp_profile.main(["--trace"])
+
+
+def test_repeat_study_compares_two_runs_bit_for_bit(capfd):
+    """studies/repeat.py: two runs of the same seed on Warp's CPU device (its kernels run one thread at a
+    time, so its atomic counters hand out slots in one order) agree exactly; a difference planted in one env's
+    joint or reward at a given step is reported with that env's share, its size and its step."""
+    from mjx_assist.studies import repeat
+
+    repeat.main(["--impl", "warp", "--batch", str(BATCH), "--steps", "3"])
+    row = json.loads([line for line in capfd.readouterr().out.splitlines() if line.startswith("{")][-1])
+    assert (row["impl"], row["batch"], row["steps"], row["identical"]) == ("warp", BATCH, 3, True)
+    assert (row["envs_differing"], row["max_abs_dqpos"], row["first_step_differing"]) == (0.0, 0.0, None)
+
+    q, r = np.zeros((4, 2, 3), np.float32), np.zeros((4, 2), np.float32)
+    q2 = q.copy()
+    q2[2, 1, 0] = 1e-7  # step 3, env 1
+    out = repeat.compare((q, r), (q2, r))
+    assert (out["identical"], out["envs_differing"], out["first_step_differing"]) == (False, 0.5, 3)
+    assert out["max_abs_dqpos"] == pytest.approx(1e-7) and out["max_abs_dreward"] == 0.0
+    r2 = r.copy()
+    r2[0, 0] = np.nan  # a NaN in one run only differs; in both at the same place it does not
+    assert repeat.compare((q, r), (q, r2))["first_step_differing"] == 1
+    assert repeat.compare((q, r2), (q, r2))["identical"]
+    with pytest.raises(SystemExit):
+        repeat.main(["--impl", "mujoco"])

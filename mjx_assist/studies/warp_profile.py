@@ -17,13 +17,18 @@ MuJoCo. After a substep the two differ only in fields that MJX's call does not h
 awake, the factorisation's inverse diagonal); which of them parts the trajectories is not known. The counts
 of contacts and constraint rows stay equal: the same work. On a GPU, `--trace` also records
 MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision, constraint,
-solver, ...). Prints one JSON line per layer and batch; `--out` appends them.
+solver, ...). `--device-trace DIR` records one timed call of each layer with `jax.profiler` (on a GPU its
+CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time: whether
+layer 2 runs more kernels, slower ones, or leaves the device idle. Prints one JSON line per layer and batch;
+`--out` appends them.
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
 import json
+import os
 import time
 
 import jax
@@ -38,6 +43,7 @@ from mujoco.mjx.third_party.mujoco_warp._src import warp_util
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.control import SUBSTEPS
 from mjx_assist.studies.bench import make_rollout
+from mjx_assist.studies.trace_summary import device_events
 
 LAYERS = ("warp", "mjx", "env")
 
@@ -122,6 +128,23 @@ def mjx_layer(env, substeps: int):
     return fn
 
 
+def device_trace(call, trace_dir, top: int = 10) -> dict:
+    """One `call` traced under `trace_dir`: its kernels (a GPU) or XLA ops (a CPU) as event count, summed
+    milliseconds, span, and the `top` kernels by time (name, ms, count)."""
+    with jax.profiler.trace(str(trace_dir)):
+        call()
+    events = device_events(trace_dir)
+    if not events:
+        return {"events": 0}
+    ms, count = collections.Counter(), collections.Counter()
+    for _, _, dur, kernel in events:
+        ms[kernel[:120]] += dur / 1e6
+        count[kernel[:120]] += 1
+    span = (max(e[1] + e[2] for e in events) - min(e[1] for e in events)) / 1e6
+    return {"events": len(events), "busy_ms": round(sum(ms.values()), 3), "span_ms": round(span, 3),
+            "top": [{"kernel": k, "ms": round(v, 3), "events": count[k]} for k, v in ms.most_common(top)]}
+
+
 def time_best(call, repeats: int) -> float:
     best = float("inf")
     for _ in range(repeats):
@@ -131,30 +154,34 @@ def time_best(call, repeats: int) -> float:
     return best
 
 
-def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool) -> list[dict]:
+def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, trace_dir=None) -> list[dict]:
     env = make_env(robot, impl="warp", worlds=batch)
     data = start_states(env, batch)
     device = jax.devices()[0].device_kind
     rows = []
 
-    def row(layer, seconds, **extra):
+    def row(layer, seconds, call, **extra):
+        if trace_dir:
+            extra["device_trace"] = device_trace(call, os.path.join(trace_dir, f"{robot}-{layer}-{batch}"))
         rows.append({"robot": robot, "layer": layer, "batch": batch, "substeps": substeps, "device": device,
                      "physics_steps_per_s": round(batch * substeps / seconds),
                      "env_steps_per_s": round(batch * substeps / seconds / SUBSTEPS), **extra})
 
     warp = WarpLayer(env, data)
     again = warp.run(substeps)
-    row("warp", time_best(again, repeats), **({"trace_ms_per_substep": warp.trace(substeps)} if trace else {}))
+    row("warp", time_best(again, repeats), again,
+        **({"trace_ms_per_substep": warp.trace(substeps)} if trace else {}))
 
     fn = mjx_layer(env, substeps)
     jax.block_until_ready(fn(data))
-    row("mjx", time_best(lambda: jax.block_until_ready(fn(data)), repeats))
+    call = lambda: jax.block_until_ready(fn(data))
+    row("mjx", time_best(call, repeats), call)
 
     steps = max(substeps // SUBSTEPS, 1)  # whole env steps
     rollout = make_rollout(env, batch, steps)
     jax.block_until_ready(rollout(jax.random.PRNGKey(0)))
-    seconds = time_best(lambda: jax.block_until_ready(rollout(jax.random.PRNGKey(1))), repeats)
-    row("env", seconds * substeps / (SUBSTEPS * steps))  # per substep, as the other layers
+    call = lambda: jax.block_until_ready(rollout(jax.random.PRNGKey(1)))
+    row("env", time_best(call, repeats) * substeps / (SUBSTEPS * steps), call)  # per substep, as the others
     return rows
 
 
@@ -165,6 +192,8 @@ def main(argv=None):
     p.add_argument("--substeps", type=int, default=50, help=f"physics substeps per timed call (env steps x {SUBSTEPS})")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--trace", action="store_true", help="MuJoCo Warp's event trace of its step (GPU only)")
+    p.add_argument("--device-trace", metavar="DIR", help="trace one call of each layer under DIR (jax.profiler) "
+                   "and add its kernels by time")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for r in args.robot:
@@ -176,7 +205,7 @@ def main(argv=None):
         p.error("--trace needs a GPU (MuJoCo Warp's event trace times CUDA events)")
     for robot in args.robot:
         for batch in args.batch:
-            for r in profile(robot, batch, args.substeps, args.repeats, args.trace):
+            for r in profile(robot, batch, args.substeps, args.repeats, args.trace, args.device_trace):
                 print(json.dumps(r), flush=True)
                 if args.out:
                     with open(args.out, "a") as f:

@@ -1,0 +1,98 @@
+"""Does a seed repeat? The same rollout (same resets, same random actions) run twice on one device, compared
+bit for bit, per backend.
+
+    python -m mjx_assist.studies.repeat --robot jaco --impl jax warp --batch 8192 --steps 50 --out docs/bench/repeat.jsonl
+
+MuJoCo Warp hands out contact slots and constraint rows through atomic counters, so on a GPU their order can
+change between two runs of the same program; sums over them then round differently, and the dynamics can
+amplify that. MJX-JAX gives every contact a static slot. This study measures what that means for the env:
+for each backend one JSON line with whether the two runs agree exactly, the fraction of envs whose
+trajectories differ anywhere, the largest differences in joint positions and per-step rewards, and the first
+step at which they part.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_assist.envs import IMPLS, ROBOTS, make_env
+from mjx_assist.envs.wrappers import BatchedAutoReset
+from mjx_assist.studies.rollout import scripted_policy
+
+
+def make_trajectory(env, batch: int, steps: int):
+    """jit(key -> (qpos [steps, B, nq], reward [steps, B])): random actions for both agents, auto-reset."""
+    wrapped, policy = BatchedAutoReset(env), scripted_policy("random")
+
+    def run(key):
+        key_reset, key_act = jax.random.split(key)
+        state = wrapped.reset(jax.random.split(key_reset, batch))
+
+        def body(state, key):
+            state = wrapped.step(state, policy(state.obs, key))
+            return state, (state.data.qpos, state.reward)
+
+        return jax.lax.scan(body, state, jax.random.split(key_act, steps))[1]
+
+    return jax.jit(run)
+
+
+def compare(first, second) -> dict:
+    """Two runs' (qpos [T, B, nq], reward [T, B]) against each other: exact agreement, the fraction of envs
+    that differ at any step, the largest |Δ| of each, and the first step (1-based) where any env differs
+    (None when none does)."""
+    (q1, r1), (q2, r2) = (tuple(np.asarray(x) for x in run) for run in (first, second))
+    if q1.shape != q2.shape or r1.shape != r2.shape:
+        raise ValueError(f"runs of different shapes: {q1.shape}/{r1.shape} against {q2.shape}/{r2.shape}")
+    # bitwise, so that a NaN in both runs at the same place counts as the same
+    q_diff = (q1.view(np.uint32) != q2.view(np.uint32)).any(axis=-1)  # [T, B]
+    r_diff = r1.view(np.uint32) != r2.view(np.uint32)
+    differs = q_diff | r_diff
+    steps = np.flatnonzero(differs.any(axis=1))
+    return {
+        "identical": not differs.any(),
+        "envs_differing": float(differs.any(axis=0).mean()),
+        "max_abs_dqpos": float(np.nanmax(np.abs(q1 - q2))) if q1.size else 0.0,
+        "max_abs_dreward": float(np.nanmax(np.abs(r1 - r2))) if r1.size else 0.0,
+        "first_step_differing": int(steps[0]) + 1 if steps.size else None,
+    }
+
+
+def measure(robot: str, impl: str, batch: int, steps: int, seed: int = 0) -> dict:
+    env = make_env(robot, impl=impl, worlds=batch if impl == "warp" else None)
+    fn = make_trajectory(env, batch, steps)
+    key = jax.random.PRNGKey(seed)
+    runs = [jax.tree.map(np.asarray, jax.block_until_ready(fn(key))) for _ in range(2)]
+    return {"robot": robot, "impl": impl, "batch": batch, "steps": steps, "seed": seed,
+            "device": jax.devices()[0].device_kind, "backend": jax.default_backend(), **compare(*runs)}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--robot", default="jaco", choices=ROBOTS)
+    p.add_argument("--impl", nargs="+", default=list(IMPLS))
+    p.add_argument("--batch", type=int, default=8192)
+    p.add_argument("--steps", type=int, default=50)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", help="append JSON lines here")
+    args = p.parse_args(argv)
+    bad = [i for i in args.impl if i not in IMPLS]
+    if bad:
+        p.error(f"unknown impl {bad[0]!r}; valid: {', '.join(IMPLS)}")
+    if args.batch < 1 or args.steps < 1:
+        p.error("--batch and --steps must be at least 1")
+    for impl in args.impl:
+        row = measure(args.robot, impl, args.batch, args.steps, args.seed)
+        print(json.dumps(row), flush=True)
+        if args.out:
+            with open(args.out, "a") as f:
+                f.write(json.dumps(row) + "\n")
+
+
+if __name__ == "__main__":
+    main()
