@@ -51,13 +51,16 @@ def test_kernels_replayed_from_a_command_buffer_count_in_their_fusions_scope(mon
     events = [("command_buffer_9", 0, 3_000_000, "loop_add_fusion_3"),
               ("command_buffer_9", 3_000_000, 1_000_000, "input_reduce_fusion_7"),
               ("command_buffer_9", 4_000_000, 500_000, "sm90_xmma_gemm_f32f32_tf32f32_f32_nn"),
-              ("input_reduce_fusion.7", 5_000_000, 2_000_000, "input_reduce_fusion_7"),
-              ("command_buffer_4", 7_000_000, 250_000, "memcpy32_post")]
+              ("input_reduce_fusion.7", 5_000_000, 2_000_000, "input_reduce_fusion_7"),  # after 0.5 ms idle
+              ("command_buffer_9", 6_000_000, 100_000, "loop_add_fusion_3"),  # inside the one before: no idle
+              ("command_buffer_4", 7_000_000, 250_000, "memcpy32_post"),
+              ("command_buffer_4", 7_500_000, 100_000, "memcpy32_post")]  # after 0.25 ms idle
     monkeypatch.setattr(trace_summary, "device_events", lambda _: events)
     out = trace_summary.summarize("unused", hlo)
     # the GEMM (no instruction of its own) takes the scope of most of its buffer's named time; a buffer with no
     # named kernel stays "other"
-    assert out["scopes"]["updates"] == {"ms": 3.5, "events": 2}
-    assert out["scopes"]["rollout"] == {"ms": 3.0, "events": 2}
-    assert out["scopes"]["other"] == {"ms": 0.25, "events": 1}
+    # idle time counts for the scope whose kernel ends the gap, measured from the latest end before it
+    assert out["scopes"]["updates"] == {"ms": 3.6, "events": 3, "idle_before_ms": 0.0}
+    assert out["scopes"]["rollout"] == {"ms": 3.0, "events": 2, "idle_before_ms": 0.5}
+    assert out["scopes"]["other"] == {"ms": 0.35, "events": 2, "idle_before_ms": 0.25}
     assert {t["op"]: t["scope"] for t in out["top"]}["loop_add_fusion_3"] == "updates"

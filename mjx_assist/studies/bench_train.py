@@ -99,7 +99,8 @@ def profile(compiled, carry, epochs, trace_dir) -> dict:
     per_epoch = lambda v: round(v / epochs, 3)
     return {"epochs": epochs, "events_per_epoch": per_epoch(out["events"]),
             "busy_ms_per_epoch": per_epoch(out["busy_ms"]), "span_ms_per_epoch": per_epoch(out["span_ms"]),
-            "scopes": {k: {"ms_per_epoch": per_epoch(v["ms"]), "events_per_epoch": per_epoch(v["events"])}
+            "scopes": {k: {"ms_per_epoch": per_epoch(v["ms"]), "events_per_epoch": per_epoch(v["events"]),
+                           "idle_before_ms_per_epoch": per_epoch(v["idle_before_ms"])}
                        for k, v in out["scopes"].items()}, "top": out["top"]}
 
 
@@ -120,6 +121,8 @@ def main(argv=None):
     p.add_argument("--compute-dtype", help="TD3 methods: td3.compute_dtype (float32, bfloat16); default float32")
     p.add_argument("--matmul-precision", help="TD3 methods: td3.matmul_precision of the updates (float32, "
                    "tensorfloat32, bf16); default: JAX's setting")
+    p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
+                   "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
@@ -131,7 +134,8 @@ def main(argv=None):
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
-                             ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype))
+                             ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
+                             ("branchless_delay", False if args.branch_delay else None))
            if v is not None}
     jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
@@ -147,7 +151,7 @@ def main(argv=None):
         prof = prof[0] if prof else None
         if prof:
             parts = ", ".join(f"{k} {v['ms_per_epoch']:.1f} ms / {v['events_per_epoch']:.0f} events"
-                              for k, v in prof["scopes"].items())
+                              f" (idle before {v['idle_before_ms_per_epoch']:.1f} ms)" for k, v in prof["scopes"].items())
             print(f"  per epoch: {parts}; busy {prof['busy_ms_per_epoch']:.1f} of {prof['span_ms_per_epoch']:.1f} ms")
         print(f"| {impl} | {method} | {cfg.run.num_seeds} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
               flush=True)
@@ -165,6 +169,8 @@ def main(argv=None):
                                     "td3_matmul_precision": cfg.td3.matmul_precision
                                     if METHODS[method].off_policy else None,
                                     "td3_compute_dtype": cfg.td3.compute_dtype
+                                    if METHODS[method].off_policy else None,
+                                    "td3_branchless_delay": cfg.td3.branchless_delay
                                     if METHODS[method].off_policy else None}) + "\n")
 
 

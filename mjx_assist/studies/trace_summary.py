@@ -96,8 +96,10 @@ def _kernel_name(name: str) -> str:
 
 
 def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int = 12) -> dict:
-    """Per scope (and "other"): device milliseconds and event count; the busy milliseconds, the span and the
-    `top` instructions by time, of one trace of the program whose compiled text is `hlo_text`."""
+    """Per scope (and "other"): device milliseconds, event count and the idle milliseconds before its events
+    (a gap in which no kernel ran counts for the scope of the kernel that ends it: where the device waits, on
+    the host or on a branch's round trip); the busy milliseconds, the span and the `top` instructions by time,
+    of one trace of the program whose compiled text is `hlo_text`."""
     where = op_scopes(hlo_text, scopes)
     events = device_events(trace_dir)
     per = {s: [0.0, 0] for s in (*scopes, "other")}
@@ -120,16 +122,24 @@ def summarize(trace_dir, hlo_text: str, scopes=("rollout", "updates"), top: int 
         if scope and op != name:
             named_in_buffer[name][scope] += dur
     buffer_scope = {name: c.most_common(1)[0][0] for name, c in named_in_buffer.items()}
-    for (name, _, dur, kernel), (op, scope) in zip(events, resolved):
+    idle = dict.fromkeys(per, 0.0)  # per scope: the device's idle time just before its events
+    order = sorted(range(len(events)), key=lambda i: events[i][1])
+    reached = None  # the latest end of any event so far (the streams' events may overlap)
+    for i in order:
+        (name, start, dur, kernel), (op, scope) = events[i], resolved[i]
         scope = scope or buffer_scope.get(name, "other")
         where.setdefault(op, scope)
         per[scope][0] += dur / 1e6
         per[scope][1] += 1
         by_op[op] += dur / 1e6
         kernels[op][kernel] += 1
+        if reached is not None and start > reached:
+            idle[scope] += (start - reached) / 1e6
+        reached = start + dur if reached is None else max(reached, start + dur)
     start = min(e[1] for e in events)
     end = max(e[1] + e[2] for e in events)
     return {"events": len(events), "busy_ms": sum(v[0] for v in per.values()), "span_ms": (end - start) / 1e6,
-            "scopes": {s: {"ms": round(ms, 3), "events": n} for s, (ms, n) in per.items()},
+            "scopes": {s: {"ms": round(ms, 3), "events": n, "idle_before_ms": round(idle[s], 3)}
+                       for s, (ms, n) in per.items()},
             "top": [{"op": op, "ms": round(ms, 3), "events": kernels[op].total(), "scope": where.get(op, "other"),
                      "kernel": kernels[op].most_common(1)[0][0][:120]} for op, ms in by_op.most_common(top)]}
