@@ -162,6 +162,12 @@ class TD3Config:
     """The dtype the actors', critics' and posterior's layers compute in: "float32", or "bfloat16" (mixed
     precision: parameters, optimiser state, losses and outputs stay float32; activations and matrix products
     in bfloat16, which halves the activations' memory traffic, most of a fast update's time: docs/benchmarks.md)."""
+    branchless_delay: bool = True
+    """The update scan steps through policy_delay updates at a time, the actor's step at its fixed place
+    among them, instead of branching on the update count at every update (a GPU runs a branch by reading
+    its predicate back to the host). The same updates in the same order, equal to float rounding (XLA fuses
+    the unrolled steps differently: 9e-8 apart after 5 probe epochs on CPU, tests/test_td3.py); it applies
+    where an epoch's updates are a multiple of policy_delay. False: the branch (to time against)."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;

@@ -141,10 +141,13 @@ class TD3Learner:
         return jnp.mean(w * err), {"info_mse": jnp.mean(err)}
 
     # ---------------------------------------------------------------------------------------------- update
-    def update(self, state: TD3State, batch: dict, info_batch: dict, key, count) -> tuple[TD3State, dict]:
+    def update(self, state: TD3State, batch: dict, info_batch: dict, key, count,
+               actor: bool | None = None) -> tuple[TD3State, dict]:
         """Gradient update number `count` (0, 1, ...; the same for every seed) on a batch of transitions;
-        `info_batch` feeds LTD3's information step. Returns the new state and this update's metrics (an
-        actor or information step that did not run reports zero loss and a zero step flag)."""
+        `info_batch` feeds LTD3's information step. `actor`: whether this update makes the delayed actor step,
+        when the caller knows it from the update's place (no branch in the program); None: decided from
+        `count` by a branch. Returns the new state and this update's metrics (an actor or information step
+        that did not run reports zero loss and a zero step flag)."""
         c = self.cfg
         params, opt = dict(state.params), dict(state.opt)
         (q_loss, m), grads = jax.value_and_grad(self.critic_loss, has_aux=True)(params["q"], state.target, batch, key)
@@ -163,10 +166,15 @@ class TD3Learner:
                                        params["pi"])
             return (params, opt, target, average), loss
 
-        (params, opt, target, average), pi_loss = jax.lax.cond(
-            count % c.policy_delay == 0, actor_step, lambda o: (o, jnp.zeros(())),
-            (params, opt, state.target, state.average))
-        metrics.update(pi_loss=pi_loss, pi_step=(count % c.policy_delay == 0).astype(jnp.float32))
+        operand = (params, opt, state.target, state.average)
+        if actor is None:
+            do_actor = count % c.policy_delay == 0
+            (params, opt, target, average), pi_loss = jax.lax.cond(
+                do_actor, actor_step, lambda o: (o, jnp.zeros(())), operand)
+        else:
+            do_actor = jnp.asarray(actor)
+            (params, opt, target, average), pi_loss = actor_step(operand) if actor else (operand, jnp.zeros(()))
+        metrics.update(pi_loss=pi_loss, pi_step=do_actor.astype(jnp.float32))
 
         if self.latent_dim:
             def info_step(operand):

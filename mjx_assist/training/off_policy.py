@@ -99,20 +99,33 @@ class OffPolicyTrainer(TrainerBase):
         launch-bound (docs/benchmarks.md; not yet timed). Returns the states and {agent: metrics [S]}."""
         n, batch = self.cfg.updates_per_epoch, self.cfg.td3.batch_size
 
-        def one_seed(learner):
+        delay = self.cfg.td3.policy_delay
+        # first is a multiple of n, so with n a multiple of the delay, update i's actor step is known from i
+        period = delay if self.cfg.td3.branchless_delay and n % delay == 0 else 1
+
+        def one_seed(learner, actor):
             def update(state, buffer, key, count):
                 k_batch, k_info, k_update = jax.random.split(key, 3)
                 return learner.update(state, replay.sample(buffer, k_batch, batch),
-                                      replay.sample(buffer, k_info, batch), k_update, count)
+                                      replay.sample(buffer, k_info, batch), k_update, count, actor)
             return update
 
-        def body(states, i):
+        def one_update(states, i, actor):
             out = {}
             for agent in AGENTS:
                 k = jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[agent])
-                out[agent] = jax.vmap(one_seed(self.learners[agent]), (0, 0, 0, None))(
+                out[agent] = jax.vmap(one_seed(self.learners[agent], actor), (0, 0, 0, None))(
                     states[agent], buffers[agent], k, first + i)
             return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
+
+        def body(states, j):
+            if period == 1:
+                return one_update(states, j, None)
+            steps = []
+            for offset in range(period):  # updates j * period + offset; the actor steps at offset 0
+                states, m = one_update(states, j * period + offset, offset == 0)
+                steps.append(m)
+            return states, jax.tree.map(lambda *x: jnp.stack(x), *steps)
 
         def summary(per_update):  # metrics [n, S] -> [S]
             out = {k: v.mean(0) for k, v in per_update.items() if not k.endswith("_step")}
@@ -130,7 +143,9 @@ class OffPolicyTrainer(TrainerBase):
         def run(states):
             # the dots traced inside take td3.matmul_precision (the env's and the actors' keep JAX's setting)
             with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
-                states, per_update = jax.lax.scan(body, states, jnp.arange(n))
+                states, per_update = jax.lax.scan(body, states, jnp.arange(n // period))
+                if period > 1:  # [n / period, period, S] -> [n, S], in update order
+                    per_update = jax.tree.map(lambda x: x.reshape((n,) + x.shape[2:]), per_update)
             return states, {a: summary(m) for a, m in per_update.items()}
 
         def skip(states):
