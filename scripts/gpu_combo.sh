@@ -92,6 +92,11 @@ profiles() {
       ppo) $B --method ppo-lppo-adv --profile $T/ppo > $R/bench_profile_ppo.log 2>&1 ;;
       # mixed precision: the networks compute in bfloat16 (activations too), parameters and losses float32
       wide64bfc) $B $W --compute-dtype bfloat16 --profile $T/wide64bfc > $R/bench_profile_wide64bfc.log 2>&1 ;;
+      # the update scan with its branch on the update count (td3.branchless_delay false; the default has none)
+      wide64br) $B $W --branch-delay --profile $T/wide64br > $R/bench_profile_wide64br.log 2>&1 ;;
+      # on MuJoCo Warp (needs warp-lang on PYTHONPATH): which kernels, and how much idle, in its epochs
+      wide64warp) $B $W --impl warp --profile $T/wide64warp > $R/bench_profile_wide64warp.log 2>&1 ;;
+      ppowarp) $B --method ppo-lppo-adv --impl warp --profile $T/ppowarp > $R/bench_profile_ppowarp.log 2>&1 ;;
     esac
     log "bench_train --profile $part rc=$?"
   done
@@ -237,6 +242,48 @@ if [ "${JOB:-}" = next4 ]; then
   # (F) issue 22's batch sweep on Warp for every robot (its kernels compile in seconds; 16 384 ran in (C))
   ROBOTS="jaco pr2 baxter sawyer" SPECS="warp:1024;warp:4096;warp:32768" ENV_ONLY=1 NO_DONE=1 \
     bash /tmp/whl/gpu_impl_bench.sh
+  touch $R/DONE
+  exit 0
+fi
+# JOB=next5: what 2026-12-23's H200 lease (next4) left, and what it raised, in the order of what decides the most:
+# (A) does a seed repeat on each backend (studies/repeat.py: Warp's atomic contact slots; JAX's scatters), run
+#     while (B) compiles; (B) where the epochs' time and idle go: wide64 without the update's branch (the new
+#     default) and with it (--branch-delay), wide64 and PPO-LPPO-adv on MuJoCo Warp, compiled at once, profiled
+#     alone (~6 min); (C) warp_profile at 32 768 envs with --device-trace: the kernels of Warp's own step, of
+#     mjx.step through JAX and of the env (~2 min); (D) wide64 trained on Warp (3 seeds x 2 M) and evaluated,
+#     while (E)'s 16 JAX programs compile (~5 min); (E) issue 22's sweep in one process: all four robots,
+#     1 024 to 32 768 envs, both backends, 25 steps a run, JAX's programs from the cache (~5 min); (F) the
+#     env at full float32 against JAX's default, alone (~3 min); (G) Jaco's no_contacts variant on Warp in its
+#     own process (next4's failed as the fourth env of one process). A short lease loses (G), (F), then (E).
+if [ "${JOB:-}" = next5 ]; then
+  ROOT=$PWD  # the checkout: gpu_td3_ab.sh copies it (scripts included)
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  . /tmp/whl/gpu_warp.sh
+  cd /tmp/wcode
+  export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.3 python -m mjx_assist.studies.repeat --robot jaco --impl warp jax --batch 8192 \
+      --steps 50 --out $R/repeat.jsonl > $R/repeat.log 2>&1; log "repeat rc=$?" ) &
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles_cached wide64 wide64br wide64warp ppowarp
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 \
+    --device-trace /tmp/wtrace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
+  log "warp_profile --device-trace rc=$?"
+  SWEEP="--robot jaco pr2 baxter sawyer --batch 1024 4096 16384 32768 --steps 25"
+  mkdir -p /tmp/warm/sweep
+  # 8 compiles at a time (each takes a few GB of host memory), niced under the training beside them
+  ( for r in jaco pr2 baxter sawyer; do for b in 1024 4096 16384 32768; do echo "$r $b"; done; done \
+      | XLA_PYTHON_CLIENT_MEM_FRACTION=0.02 xargs -P 8 -L 1 sh -c 'nice -n 10 python -m mjx_assist.studies.bench \
+          --compile-only --robot $0 --batch $1 --steps 25 --impl jax > /tmp/warm/sweep/$0-$1.log 2>&1' ) &
+  rm -f $R/TRAINED
+  ( cd $ROOT && unset JAX_COMPILATION_CACHE_DIR && ARMS=wide64warp AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  wait; log "sweep compiled: $(grep -l compiled /tmp/warm/sweep/*.log | wc -l) of 16"
+  python -m mjx_assist.studies.bench $SWEEP --impl jax warp --repeats 2 --out $R/bench_sweep.jsonl \
+    > $R/bench_sweep.log 2>&1; log "sweep rc=$?"
+  python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
+    --out $R/precision.jsonl > $R/precision.log 2>&1; log "precision rc=$?"
+  python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
+    --variant no_contacts --out $R/bench_variant.jsonl > $R/bench_variant.log 2>&1; log "no_contacts warp rc=$?"
   touch $R/DONE
   exit 0
 fi

@@ -77,3 +77,35 @@ def test_bench_keeps_the_figures_of_the_configurations_that_ran(tmp_path, monkey
     assert message.startswith("bench: 2 configuration(s) failed") and "No module named 'warp'" in message
     assert "\n" not in message
     assert [(r["impl"], r["batch"]) for r in map(json.loads, out.read_text().splitlines())] == [("jax", 8), ("jax", 16)]
+
+
+def test_bench_compile_only_compiles_every_configuration_and_runs_none(tmp_path, monkeypatch, capsys):
+    """--compile-only (filling JAX's persistent cache before a timed run): each robot, batch and impl's rollout
+    is lowered and compiled with the steps asked, none is called, and nothing is written to --out."""
+    from mjx_assist.studies import bench
+
+    compiled = []
+
+    class Rollout:
+        def __init__(self, env, batch, steps):
+            self.config = (env, batch, steps)
+
+        def lower(self, key):
+            return self
+
+        def compile(self):
+            compiled.append(self.config)
+
+        def __call__(self, *args):
+            raise AssertionError("--compile-only ran a rollout")
+
+    monkeypatch.setattr(bench, "make_env", lambda robot, model_edit=None, impl="jax", worlds=None: (robot, impl, worlds))
+    monkeypatch.setattr(bench, "make_rollout", Rollout)
+    out = tmp_path / "bench.jsonl"
+    bench.main(["--compile-only", "--robot", "jaco", "pr2", "--batch", "8", "16", "--steps", "3", "--impl", "jax",
+                "warp", "--out", str(out)])
+    assert compiled == [((r, i, b if i == "warp" else None), b, 3) for r in ("jaco", "pr2") for b in (8, 16)
+                        for i in ("jax", "warp")]
+    assert not out.exists() and capsys.readouterr().out.count("compiled ") == 8
+    with pytest.raises(SystemExit):
+        bench.main(["--compile-only", "--engine", "pybullet"])

@@ -8,6 +8,10 @@ resets, runs it once to compile, then times `--repeats` runs. Results print as a
 `--impl jax warp` times both MJX implementations side by side (MuJoCo Warp's contact buffer sized for the
 batch), each JSON line naming its `impl`.
 
+`--compile-only` compiles each configuration's rollout and runs nothing: with JAX's persistent compilation
+cache on (JAX_COMPILATION_CACHE_DIR), several such processes fill the cache at once, so that one process can
+then time every configuration side by side without compiling (a GPU lease's minutes).
+
 `--engine pybullet` times the PyBullet twin instead (mjx_assist/parity: one process pinned to one core,
 the same random actions, the reference reward every step); `--engine both` runs both on this machine and
 prints the ratio of MJX env steps/s to one PyBullet process's.
@@ -96,6 +100,14 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
     }
 
 
+def compile_only(robot: str, batch: int, steps: int, variant: str = "faithful", impl: str = "jax") -> float:
+    """Seconds to compile (or load from the persistent cache) the rollout `measure` would time; runs nothing."""
+    env = make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
+    t0 = time.perf_counter()
+    make_rollout(env, batch, steps).lower(jax.random.PRNGKey(0)).compile()
+    return round(time.perf_counter() - t0, 1)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robot", nargs="+", default=["jaco"], help=f"robots, or 'all' ({', '.join(ROBOTS)})")
@@ -106,6 +118,8 @@ def main(argv=None):
     p.add_argument("--impl", nargs="+", default=["jax"], choices=list(IMPLS),
                    help="MJX implementations to time side by side (warp needs warp-lang)")
     p.add_argument("--out", help="append results as JSON lines to this file")
+    p.add_argument("--compile-only", action="store_true",
+                   help="compile each configuration (into JAX's persistent cache, where set) and time nothing")
     p.add_argument("--engine", default="mjx", choices=["mjx", "pybullet", "both"])
     p.add_argument("--pybullet-steps", type=int, default=1000, help="env steps of the timed PyBullet run")
     args = p.parse_args(argv)
@@ -118,6 +132,17 @@ def main(argv=None):
             from mjx_assist.parity.speed import pybullet_steps_per_s
         except ImportError as e:
             p.error(f"--engine {args.engine} needs pybullet (pip install pybullet, or the test extra): {e}")
+    if args.compile_only:
+        if args.engine != "mjx":
+            p.error("--compile-only compiles MJX rollouts: it takes --engine mjx")
+        for robot in robots:
+            for variant in args.variant:
+                for batch in args.batch:
+                    for impl in args.impl:
+                        seconds = compile_only(robot, batch, args.steps, variant, impl)
+                        print(f"compiled {robot} {impl} {variant} batch {batch} steps {args.steps}: {seconds} s",
+                              flush=True)
+        return
     # engine "mjx" is MJX's JAX implementation, "mjx-warp" MuJoCo Warp through MJX
     print("| robot | engine | variant | barrier | batch | device | compile (s) | env steps/s |")
     print("|---|---|---|---|---|---|---|---|")
