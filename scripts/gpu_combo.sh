@@ -263,8 +263,12 @@ if [ "${JOB:-}" = next5 ]; then
   cd /tmp/wcode
   export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
   export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.3 python -m mjx_assist.studies.repeat --robot jaco --impl warp jax --batch 8192 \
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.2 python -m mjx_assist.studies.repeat --robot jaco --impl warp jax --batch 8192 \
       --steps 50 --out $R/repeat.jsonl > $R/repeat.log 2>&1; log "repeat rc=$?" ) &
+  # the JAX env again with XLA's deterministic scatters, should its default not repeat
+  ( XLA_FLAGS=--xla_gpu_deterministic_ops=true XLA_PYTHON_CLIENT_MEM_FRACTION=0.2 python -m mjx_assist.studies.repeat \
+      --robot jaco --impl jax --batch 8192 --steps 50 --out $R/repeat.jsonl > $R/repeat_det.log 2>&1
+    log "repeat deterministic ops rc=$?" ) &
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles_cached wide64 wide64br wide64warp ppowarp
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 \
     --device-trace /tmp/wtrace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1

@@ -8,13 +8,15 @@ change between two runs of the same program; sums over them then round different
 amplify that. MJX-JAX gives every contact a static slot. This study measures what that means for the env:
 for each backend one JSON line with whether the two runs agree exactly, the fraction of envs whose
 trajectories differ anywhere, the largest differences in joint positions and per-step rewards, and the first
-step at which they part.
+step at which they part. On a GPU XLA's scatters may add with atomics too; `XLA_FLAGS=--xla_gpu_deterministic_ops=true`
+asks for deterministic ones, and each line records its XLA_FLAGS.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 
 import jax
 import jax.numpy as jnp
@@ -69,7 +71,8 @@ def measure(robot: str, impl: str, batch: int, steps: int, seed: int = 0) -> dic
     key = jax.random.PRNGKey(seed)
     runs = [jax.tree.map(np.asarray, jax.block_until_ready(fn(key))) for _ in range(2)]
     return {"robot": robot, "impl": impl, "batch": batch, "steps": steps, "seed": seed,
-            "device": jax.devices()[0].device_kind, "backend": jax.default_backend(), **compare(*runs)}
+            "device": jax.devices()[0].device_kind, "backend": jax.default_backend(),
+            "xla_flags": os.environ.get("XLA_FLAGS", ""), **compare(*runs)}
 
 
 def main(argv=None):
