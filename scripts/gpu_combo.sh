@@ -198,53 +198,6 @@ if [ "${JOB:-}" = next ]; then
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
   exit 0
 fi
-# JOB=next4: what 2026-12-23's lease lost (the machine was released mid-job), in the order of what decides the most:
-# (A) issue 23's update cost: wide64 at JAX's default and with the networks in bfloat16 (td3.compute_dtype), and
-#     PPO-LPPO-adv, compiled at once (3 processes) into a cache, then profiled one at a time alone (~5 min);
-# (B) issues 22 and 23 together: wide64 and PPO-LPPO-adv on both backends (a process each), JAX programs from the
-#     cache (~3 min): does TD3 on MuJoCo Warp meet PPO's wall time on either backend;
-# (C) issue 22: warp_profile (where Warp's time goes, ~3 min), then the other robots' env speed on both backends at
-#     16 384 envs (~4 min), then Jaco's --variant costs on Warp (~2 min);
-# (D) wide64 trained on MuJoCo Warp (3 seeds x 2 M) and evaluated (~4 min); (E) the env's speed at full float32
-# against JAX's default (TF32), alone (~3 min); (F) every robot on Warp at 1 024, 4 096 and 32 768 envs (~5 min).
-# A short lease loses (F) first, then (E), then (D).
-# warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 ((A) needs none of it).
-if [ "${JOB:-}" = next4 ]; then
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
-  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64bfc ppo )
-  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    # wide64's env flags would change PPO's epoch too: one process each
-    BT="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --impl warp jax"
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BT --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
-      --update-ratio 0.015625 --out $R/bench_train.jsonl > $R/bench_train_wide64_warp.log 2>&1
-    log "bench_train wide64 warp jax rc=$?"
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BT --method ppo-lppo-adv --out $R/bench_train.jsonl > $R/bench_train_ppo_warp.log 2>&1
-    log "bench_train ppo warp jax rc=$?"
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco \
-      --batch 8192 32768 65536 --trace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
-    log "warp_profile rc=$?" )
-  ROBOTS="pr2 baxter sawyer" SPECS="jax warp:16384" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
-  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
-      --variant faithful no_food_food iterations_1 no_contacts --out $R/bench_impl.jsonl > $R/bench_variant.log 2>&1
-    log "bench variants warp rc=$?" )
-  unset JAX_COMPILATION_CACHE_DIR
-  rm -f $R/TRAINED
-  ARMS=wide64warp AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  # (E) what full float32 costs the JAX env alone on the GPU (env.matmul_precision "float32")
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
-      --out $R/precision.jsonl > $R/precision.log 2>&1
-    log "precision rc=$?" )
-  # (F) issue 22's batch sweep on Warp for every robot (its kernels compile in seconds; 16 384 ran in (C))
-  ROBOTS="jaco pr2 baxter sawyer" SPECS="warp:1024;warp:4096;warp:32768" ENV_ONLY=1 NO_DONE=1 \
-    bash /tmp/whl/gpu_impl_bench.sh
-  touch $R/DONE
-  exit 0
-fi
 # JOB=next5: what 2026-12-23's H200 lease (next4) left, and what it raised, in the order of what decides the most:
 # (A) does a seed repeat on each backend (studies/repeat.py: Warp's atomic contact slots; JAX's scatters), run
 #     while (B) compiles; (B) where the epochs' time and idle go: wide64 without the update's branch (the new
@@ -315,31 +268,6 @@ PY
   log "arm to train: ${arm:-none}"
   [ -z "$arm" ] || [ -n "${NO_TRAIN:-}" ] || ARMS=$arm AB_MEM=0.75 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   touch $R/DONE
-  exit 0
-fi
-# JOB=warp22: what issue 22 still lacks, in the order that decides the default backend first: Baxter's 10^7-step
-# soak on both backends (are the deep contacts Warp's or the scene's), where Warp's time goes (studies/
-# warp_profile.py: its own step, mjx.step, the env, and its event trace), TD3-TD3's training speed on both, the
-# other robots' env speed on both (JAX at 16 384, Warp at 16 384 and 65 536), then Jaco's --variant costs on
-# Warp. Needs warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 (gpu_impl_bench.sh's header). About 20 minutes.
-if [ "${JOB:-}" = warp22 ]; then
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
-  ( . /tmp/whl/gpu_warp.sh; cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    [ -n "${NO_SOAK:-}" ] || soak_baxter
-    # where Warp's time goes (issue 22's 300k target): Warp's own step, mjx.step, the env; Warp's event trace
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco \
-      --batch 8192 32768 65536 --trace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
-    log "warp_profile rc=$?"
-    python -m mjx_assist.studies.bench_train --robot jaco --method td3-td3 --impl warp jax --num-seeds 3 \
-      --repeats 2 --epochs 2 --out $R/bench_train.jsonl > $R/bench_train_td3_warp.log 2>&1
-    log "bench_train td3-td3 warp jax rc=$?" )
-  ROBOTS="pr2 baxter sawyer" SPECS="jax warp:16384;warp:65536" ENV_ONLY=1 NO_DONE=1 bash /tmp/whl/gpu_impl_bench.sh
-  ( cd /tmp/wcode && export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-    python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
-      --variant faithful no_food_food iterations_1 no_contacts --out $R/bench_impl.jsonl > $R/bench_variant.log 2>&1
-    log "bench variants warp rc=$?" )
-  [ -n "${NO_DONE:-}" ] || touch $R/DONE  # a job that runs it as a stage goes on
   exit 0
 fi
 # JOB=avgab: issue 23's snapshot question (docs/results.md: one checkpoint of TD3's online actor can be far from

@@ -99,7 +99,8 @@ def test_bench_compile_only_compiles_every_configuration_and_runs_none(tmp_path,
         def __call__(self, *args):
             raise AssertionError("--compile-only ran a rollout")
 
-    monkeypatch.setattr(bench, "make_env", lambda robot, model_edit=None, impl="jax", worlds=None: (robot, impl, worlds))
+    monkeypatch.setattr(bench, "make_env",
+                        lambda robot, model_edit=None, impl="jax", worlds=None: (robot, impl, worlds))
     monkeypatch.setattr(bench, "make_rollout", Rollout)
     out = tmp_path / "bench.jsonl"
     bench.main(["--compile-only", "--robot", "jaco", "pr2", "--batch", "8", "16", "--steps", "3", "--impl", "jax",

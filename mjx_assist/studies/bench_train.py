@@ -150,8 +150,8 @@ def main(argv=None):
         sps, per_epoch, *prof = measure(cfg, compiled, carry, args.epochs, args.repeats, trace)
         prof = prof[0] if prof else None
         if prof:
-            parts = ", ".join(f"{k} {v['ms_per_epoch']:.1f} ms / {v['events_per_epoch']:.0f} events"
-                              f" (idle before {v['idle_before_ms_per_epoch']:.1f} ms)" for k, v in prof["scopes"].items())
+            parts = ", ".join(f"{k} {v['ms_per_epoch']:.1f} ms / {v['events_per_epoch']:.0f} events (idle before "
+                              f"{v['idle_before_ms_per_epoch']:.1f} ms)" for k, v in prof["scopes"].items())
             print(f"  per epoch: {parts}; busy {prof['busy_ms_per_epoch']:.1f} of {prof['span_ms_per_epoch']:.1f} ms")
         print(f"| {impl} | {method} | {cfg.run.num_seeds} | {n} | {starts} | {cfg.steps_per_epoch} | {compile_s:.1f} | {per_epoch:.3f} | {sps:,.0f} |",
               flush=True)

@@ -1,7 +1,7 @@
 """Does a seed repeat? The same rollout (same resets, same random actions) run twice on one device, compared
 bit for bit, per backend.
 
-    python -m mjx_assist.studies.repeat --robot jaco --impl jax warp --batch 8192 --steps 50 --out docs/bench/repeat.jsonl
+    python -m mjx_assist.studies.repeat --robot jaco --impl jax warp --batch 8192 --steps 50 --out repeat.jsonl
 
 MuJoCo Warp hands out contact slots and constraint rows through atomic counters, so on a GPU their order can
 change between two runs of the same program; sums over them then round differently, and the dynamics can
