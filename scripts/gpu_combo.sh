@@ -203,7 +203,7 @@ fi
 #     while (B) compiles; (B) where the epochs' time and idle go: wide64 without the update's branch (the new
 #     default) and with it (--branch-delay), wide64 and PPO-LPPO-adv on MuJoCo Warp, compiled at once, profiled
 #     alone (~6 min); (C) warp_profile at 32 768 envs with --device-trace: the kernels of Warp's own step, of
-#     mjx.step through JAX and of the env (~2 min); (D) wide64 trained on Warp (3 seeds x 2 M) and evaluated,
+#     mjx.step through JAX and of the env, with each way of launching Warp's kernels from JAX (~5 min); (D) wide64 trained on Warp (3 seeds x 2 M) and evaluated,
 #     while (E)'s 16 JAX programs compile (~5 min); (E) issue 22's sweep in one process: all four robots,
 #     1 024 to 32 768 envs, both backends, 25 steps a run, JAX's programs from the cache (~5 min); (F) the
 #     env at full float32 against JAX's default, alone (~3 min); (G) Jaco's no_contacts variant on Warp in its
@@ -223,8 +223,9 @@ if [ "${JOB:-}" = next5 ]; then
       --robot jaco --impl jax --batch 8192 --steps 50 --out $R/repeat.jsonl > $R/repeat_det.log 2>&1
     log "repeat deterministic ops rc=$?" ) &
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles_cached wide64 wide64br wide64warp ppowarp
+  # each way of launching Warp's kernels from JAX: MJX's default (a Warp CUDA graph), one by one, XLA's capture
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 \
-    --device-trace /tmp/wtrace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
+    --warp-graph default none jax --device-trace /tmp/wtrace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
   log "warp_profile --device-trace rc=$?"
   SWEEP="--robot jaco pr2 baxter sawyer --batch 1024 4096 16384 32768 --steps 25"
   mkdir -p /tmp/warm/sweep

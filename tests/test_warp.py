@@ -394,3 +394,24 @@ def test_repeat_study_compares_two_runs_bit_for_bit(capfd):
     assert repeat.compare((q, r2), (q, r2))["identical"]
     with pytest.raises(SystemExit):
         repeat.main(["--impl", "mujoco"])
+
+
+def test_warp_graph_modes_launch_the_same_kernels(pair):
+    """envs/physics.py WARP_GRAPHS: the env on MuJoCo Warp with its kernels launched one by one ("none") steps
+    exactly as with MJX's default (on a CPU, "jax": XLA runs them); a bad mode, the CUDA-only "warp" on a CPU,
+    and a mode for the jax impl are one-line errors."""
+    default = pair[1]
+    env = make_env("jaco", impl="warp", worlds=BATCH, warp_graph="none")
+    assert env.physics.graph == "none" and default.env.physics.graph is None
+    keys = jax.random.split(jax.random.PRNGKey(SEED), BATCH)
+    action = _random_actions(SEED, 1)[0]
+    ours = jax.jit(jax.vmap(env.step))(jax.jit(jax.vmap(env.reset))(keys), action)
+    theirs = default.step(default.reset(keys), action)
+    np.testing.assert_array_equal(np.asarray(ours.data.qpos), np.asarray(theirs.data.qpos))
+    np.testing.assert_array_equal(np.asarray(ours.reward), np.asarray(theirs.reward))
+    with pytest.raises(ValueError, match="unknown warp_graph 'fast'; valid: warp, jax, none"):
+        make_env("jaco", impl="warp", worlds=BATCH, warp_graph="fast")
+    with pytest.raises(ValueError, match="needs a GPU"):
+        make_env("jaco", impl="warp", worlds=BATCH, warp_graph="warp")
+    with pytest.raises(ValueError, match="the jax impl takes none"):
+        make_env("jaco", warp_graph="jax")

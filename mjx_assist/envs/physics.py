@@ -12,6 +12,7 @@ contacts Warp's collider makes for each pair, times `worlds`, the most environme
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
@@ -19,6 +20,10 @@ from mujoco import mjx
 from mujoco.mjx._src import support
 
 IMPLS = ("jax", "warp")
+# How MJX's FFI call launches MuJoCo Warp's kernels (warp.JaxCallableGraphMode): "warp" captures them as a CUDA
+# graph of Warp's own and replays it (MJX's default on a GPU; CUDA only), "jax" lets XLA capture them into its
+# own command buffers (MJX's default on a CPU), "none" launches them one by one.
+WARP_GRAPHS = ("warp", "jax", "none")
 
 # The most contacts MuJoCo Warp's primitive colliders return per geom pair (collision_primitive_core.py: the
 # length of each function's distance vector); keys are sorted mjtGeom pairs.
@@ -33,19 +38,24 @@ _WARP_PAIR_CONTACTS = {
 }
 
 
-def make_physics(impl: str, mj_models: dict, worlds: int | None = None):
+def make_physics(impl: str, mj_models: dict, worlds: int | None = None, warp_graph: str | None = None):
     """The backend `impl` ("jax" or "warp") for the compiled scenes {gender: MjModel}. `worlds` (Warp only):
     the most environments one batched call steps together (all seeds); it sizes Warp's shared contact
-    buffer. One-line ValueError for an unknown impl or a bad `worlds`."""
+    buffer. `warp_graph` (Warp only): one of WARP_GRAPHS, None for MJX's default. One-line ValueError for an
+    unknown impl or a bad `worlds` or `warp_graph`."""
     if impl not in IMPLS:
         raise ValueError(f"unknown impl {impl!r}; valid: {', '.join(IMPLS)}")
     if impl == "jax":
-        if worlds is not None:
-            raise ValueError("worlds sizes MuJoCo Warp's contact buffer; the jax impl takes none")
+        if worlds is not None or warp_graph is not None:
+            raise ValueError("worlds and warp_graph are MuJoCo Warp's settings; the jax impl takes none")
         return JaxPhysics(mj_models)
     if not isinstance(worlds, int) or isinstance(worlds, bool) or worlds < 1:
         raise ValueError(f"impl 'warp' needs worlds, the most envs stepped together, an integer >= 1; got {worlds!r}")
-    return WarpPhysics(mj_models, worlds)
+    if warp_graph is not None and warp_graph not in WARP_GRAPHS:
+        raise ValueError(f"unknown warp_graph {warp_graph!r}; valid: {', '.join(WARP_GRAPHS)}")
+    if warp_graph == "warp" and jax.default_backend() != "gpu":
+        raise ValueError("warp_graph 'warp' captures CUDA graphs: it needs a GPU (here: 'jax' or 'none')")
+    return WarpPhysics(mj_models, worlds, warp_graph)
 
 
 class JaxPhysics:
@@ -82,7 +92,8 @@ class JaxPhysics:
 class WarpPhysics:
     impl = "warp"
 
-    def __init__(self, mj_models: dict, worlds: int):
+    def __init__(self, mj_models: dict, worlds: int, graph: str | None = None):
+        import warp as wp
         from mujoco.mjx.third_party.mujoco_warp._src.types import ConstraintType, OverflowType
 
         self.worlds = worlds
@@ -90,7 +101,10 @@ class WarpPhysics:
         # reach by design (opt.iterations is small, as under MJX-JAX, which runs it silently)
         self._lost = int(OverflowType.NEFC | OverflowType.NJMAX_NNZ | OverflowType.BROADPHASE
                          | OverflowType.NARROWPHASE | OverflowType.CCD | OverflowType.NVMAX)
-        self.models = {g: _warn_only(mjx.put_model(m, impl="warp"), self._lost) for g, m in mj_models.items()}
+        mode = None if graph is None else getattr(wp.JaxCallableGraphMode, graph.upper())
+        self.graph = graph
+        self.models = {g: _warn_only(mjx.put_model(m, impl="warp", graph_mode=mode), self._lost)
+                       for g, m in mj_models.items()}
         male = mj_models["male"]
         self.ncon, self.nefc = capacity(male, self.models["male"])
         self.data0 = mjx.make_data(male, impl="warp", naconmax=self.ncon * worlds, njmax=self.nefc)

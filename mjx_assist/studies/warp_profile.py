@@ -19,8 +19,9 @@ of contacts and constraint rows stay equal: the same work. On a GPU, `--trace` a
 MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision, constraint,
 solver, ...). `--device-trace DIR` records one timed call of each layer with `jax.profiler` (on a GPU its
 CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time: whether
-layer 2 runs more kernels, slower ones, or leaves the device idle. Prints one JSON line per layer and batch;
-`--out` appends them.
+layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp jax none` repeats the
+layers with each way of launching Warp's kernels from JAX (envs/physics.py WARP_GRAPHS; "default" is MJX's
+choice: "warp" on a GPU). Prints one JSON line per layer, batch and graph mode; `--out` appends them.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ from mujoco.mjx.third_party.mujoco_warp._src import warp_util
 
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.control import SUBSTEPS
+from mjx_assist.envs.physics import WARP_GRAPHS
 from mjx_assist.studies.bench import make_rollout
 from mjx_assist.studies.trace_summary import device_events
 
@@ -154,16 +156,19 @@ def time_best(call, repeats: int) -> float:
     return best
 
 
-def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, trace_dir=None) -> list[dict]:
-    env = make_env(robot, impl="warp", worlds=batch)
+def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, trace_dir=None,
+            warp_graph: str | None = None) -> list[dict]:
+    env = make_env(robot, impl="warp", worlds=batch, warp_graph=warp_graph)
     data = start_states(env, batch)
     device = jax.devices()[0].device_kind
     rows = []
 
     def row(layer, seconds, call, **extra):
         if trace_dir:
-            extra["device_trace"] = device_trace(call, os.path.join(trace_dir, f"{robot}-{layer}-{batch}"))
+            extra["device_trace"] = device_trace(
+                call, os.path.join(trace_dir, f"{robot}-{layer}-{batch}-{warp_graph or 'default'}"))
         rows.append({"robot": robot, "layer": layer, "batch": batch, "substeps": substeps, "device": device,
+                     "warp_graph": warp_graph or "default",
                      "physics_steps_per_s": round(batch * substeps / seconds),
                      "env_steps_per_s": round(batch * substeps / seconds / SUBSTEPS), **extra})
 
@@ -192,6 +197,8 @@ def main(argv=None):
     p.add_argument("--substeps", type=int, default=50, help=f"physics substeps per timed call (env steps x {SUBSTEPS})")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--trace", action="store_true", help="MuJoCo Warp's event trace of its step (GPU only)")
+    p.add_argument("--warp-graph", nargs="+", default=["default"], choices=["default", *WARP_GRAPHS],
+                   help="how the JAX layers launch Warp's kernels (envs/physics.py WARP_GRAPHS), one run each")
     p.add_argument("--device-trace", metavar="DIR", help="trace one call of each layer under DIR (jax.profiler) "
                    "and add its kernels by time")
     p.add_argument("--out", help="append JSON lines here")
@@ -203,13 +210,18 @@ def main(argv=None):
         p.error(f"--batch and --repeats must be at least 1, --substeps at least {SUBSTEPS} (one env step)")
     if args.trace and jax.default_backend() != "gpu":
         p.error("--trace needs a GPU (MuJoCo Warp's event trace times CUDA events)")
+    if "warp" in args.warp_graph and jax.default_backend() != "gpu":
+        p.error("--warp-graph warp needs a GPU (Warp captures CUDA graphs); here: default, jax or none")
     for robot in args.robot:
         for batch in args.batch:
-            for r in profile(robot, batch, args.substeps, args.repeats, args.trace, args.device_trace):
-                print(json.dumps(r), flush=True)
-                if args.out:
-                    with open(args.out, "a") as f:
-                        f.write(json.dumps(r) + "\n")
+            for graph in args.warp_graph:
+                rows = profile(robot, batch, args.substeps, args.repeats, args.trace, args.device_trace,
+                               None if graph == "default" else graph)
+                for r in rows:
+                    print(json.dumps(r), flush=True)
+                    if args.out:
+                        with open(args.out, "a") as f:
+                            f.write(json.dumps(r) + "\n")
 
 
 if __name__ == "__main__":
