@@ -203,11 +203,12 @@ fi
 #     while (B) compiles; (B) where the epochs' time and idle go: wide64 without the update's branch (the new
 #     default) and with it (--branch-delay), wide64 and PPO-LPPO-adv on MuJoCo Warp, compiled at once, profiled
 #     alone (~6 min); (C) warp_profile at 32 768 envs with --device-trace: the kernels of Warp's own step, of
-#     mjx.step through JAX and of the env, with each way of launching Warp's kernels from JAX (~5 min); (D) wide64 trained on Warp (3 seeds x 2 M) and evaluated,
-#     while (E)'s 16 JAX programs compile (~5 min); (E) issue 22's sweep in one process: all four robots,
-#     1 024 to 32 768 envs, both backends, 25 steps a run, JAX's programs from the cache (~5 min); (F) the
-#     env at full float32 against JAX's default, alone (~3 min); (G) Jaco's no_contacts variant on Warp in its
-#     own process (next4's failed as the fourth env of one process). A short lease loses (G), (F), then (E).
+#     mjx.step through JAX and of the env, with each way of launching Warp's kernels from JAX (~5 min);
+#     (D) wide64 trained on Warp (3 seeds x 2 M) and evaluated, while (E)'s 24 programs compile (~5 min); (E) issue 22's sweep in one process: all four robots, 1 024,
+#     4 096 and 32 768 envs (16 384: next4), both backends, 25 steps a run, the programs from the cache
+#     (~6 min); (F) Jaco's no_contacts variant on Warp in its own process (next4's failed as the fourth env of
+#     one process; ~1 min); (G) the env at full float32 against JAX's default, alone (~3 min). A short lease
+#     loses (G), (F), then (E).
 if [ "${JOB:-}" = next5 ]; then
   ROOT=$PWD  # the checkout: gpu_td3_ab.sh copies it (scripts included)
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
@@ -227,21 +228,23 @@ if [ "${JOB:-}" = next5 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 \
     --warp-graph default none jax --device-trace /tmp/wtrace --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
   log "warp_profile --device-trace rc=$?"
-  SWEEP="--robot jaco pr2 baxter sawyer --batch 1024 4096 16384 32768 --steps 25"
+  SWEEP="--robot jaco pr2 baxter sawyer --batch 1024 4096 32768 --steps 25"
   mkdir -p /tmp/warm/sweep
-  # 8 compiles at a time (each takes a few GB of host memory), niced under the training beside them
-  ( for r in jaco pr2 baxter sawyer; do for b in 1024 4096 16384 32768; do echo "$r $b"; done; done \
-      | XLA_PYTHON_CLIENT_MEM_FRACTION=0.02 xargs -P 8 -L 1 sh -c 'nice -n 10 python -m mjx_assist.studies.bench \
-          --compile-only --robot $0 --batch $1 --steps 25 --impl jax > /tmp/warm/sweep/$0-$1.log 2>&1' ) &
+  # both backends' programs, 8 compiles at a time (each takes a few GB of host memory), niced under the
+  # training beside them
+  ( for r in jaco pr2 baxter sawyer; do for b in 1024 4096 32768; do for i in jax warp; do echo "$r $b $i"; done
+    done; done | XLA_PYTHON_CLIENT_MEM_FRACTION=0.02 xargs -P 8 -L 1 sh -c 'nice -n 10 python -m \
+      mjx_assist.studies.bench --compile-only --robot $0 --batch $1 --steps 25 --impl $2 \
+      > /tmp/warm/sweep/$0-$1-$2.log 2>&1' ) &
   rm -f $R/TRAINED
   ( cd $ROOT && unset JAX_COMPILATION_CACHE_DIR && ARMS=wide64warp AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
-  wait; log "sweep compiled: $(grep -l compiled /tmp/warm/sweep/*.log | wc -l) of 16"
+  wait; log "sweep compiled: $(grep -l compiled /tmp/warm/sweep/*.log | wc -l) of 24"
   python -m mjx_assist.studies.bench $SWEEP --impl jax warp --repeats 2 --out $R/bench_sweep.jsonl \
     > $R/bench_sweep.log 2>&1; log "sweep rc=$?"
-  python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
-    --out $R/precision.jsonl > $R/precision.log 2>&1; log "precision rc=$?"
   python -m mjx_assist.studies.bench --robot jaco --batch 32768 --steps 50 --repeats 2 --impl warp \
     --variant no_contacts --out $R/bench_variant.jsonl > $R/bench_variant.log 2>&1; log "no_contacts warp rc=$?"
+  python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
+    --out $R/precision.jsonl > $R/precision.log 2>&1; log "precision rc=$?"
   touch $R/DONE
   exit 0
 fi
