@@ -72,9 +72,13 @@ def make_rollout(env, batch: int, steps: int):
     return jax.jit(rollout)
 
 
+def bench_env(robot: str, batch: int, variant: str = "faithful", impl: str = "jax"):
+    """The env a configuration steps: the variant's scene; under Warp, a contact buffer sized for the batch."""
+    return make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
+
+
 def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "faithful", impl: str = "jax") -> dict:
-    env = make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
-    fn = make_rollout(env, batch, steps)
+    fn = make_rollout(bench_env(robot, batch, variant, impl), batch, steps)
     t0 = time.perf_counter()
     lost = [jax.block_until_ready(fn(jax.random.PRNGKey(0)))[1]]
     compile_s = time.perf_counter() - t0
@@ -102,7 +106,7 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
 
 def compile_only(robot: str, batch: int, steps: int, variant: str = "faithful", impl: str = "jax") -> float:
     """Seconds to compile (or load from the persistent cache) the rollout `measure` would time; runs nothing."""
-    env = make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
+    env = bench_env(robot, batch, variant, impl)
     t0 = time.perf_counter()
     make_rollout(env, batch, steps).lower(jax.random.PRNGKey(0)).compile()
     return round(time.perf_counter() - t0, 1)

@@ -15,6 +15,7 @@ with the first precision's (the reference, "highest" by default): the largest |Î
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import time
 
@@ -29,9 +30,9 @@ PRECISIONS = ("highest", "default", "high", "float32", "tensorfloat32", "bfloat1
 CHECKPOINTS = (1, 2, 5, 10, 20, 50, 100, 200)
 
 
-def compiled_trajectory(env, batch: int, steps: int, precision: str):
+def compiled_trajectory(env, batch: int, steps: int, precision: str | None = None):
     """key -> (qpos [steps, batch, nq], reward [steps, batch]) of random-action steps from the env's resets,
-    compiled with float32 dot products at `precision`."""
+    compiled with float32 dot products at `precision` (None: JAX's setting)."""
     wrapped, policy = BatchedAutoReset(env), scripted_policy("random")
 
     def run(key):
@@ -44,7 +45,8 @@ def compiled_trajectory(env, batch: int, steps: int, precision: str):
 
         return jax.lax.scan(body, state, jax.random.split(key_act, steps))[1]
 
-    with jax.default_matmul_precision(precision):  # the setting is read when the program is traced
+    # the setting is read when the program is traced
+    with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
         return jax.jit(run).lower(jax.random.PRNGKey(0)).compile()
 
 

@@ -19,29 +19,10 @@ import json
 import os
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from mjx_assist.envs import IMPLS, ROBOTS, make_env
-from mjx_assist.envs.wrappers import BatchedAutoReset
-from mjx_assist.studies.rollout import scripted_policy
-
-
-def make_trajectory(env, batch: int, steps: int):
-    """jit(key -> (qpos [steps, B, nq], reward [steps, B])): random actions for both agents, auto-reset."""
-    wrapped, policy = BatchedAutoReset(env), scripted_policy("random")
-
-    def run(key):
-        key_reset, key_act = jax.random.split(key)
-        state = wrapped.reset(jax.random.split(key_reset, batch))
-
-        def body(state, key):
-            state = wrapped.step(state, policy(state.obs, key))
-            return state, (state.data.qpos, state.reward)
-
-        return jax.lax.scan(body, state, jax.random.split(key_act, steps))[1]
-
-    return jax.jit(run)
+from mjx_assist.studies.precision import compiled_trajectory
 
 
 def compare(first, second) -> dict:
@@ -67,7 +48,7 @@ def compare(first, second) -> dict:
 
 def measure(robot: str, impl: str, batch: int, steps: int, seed: int = 0) -> dict:
     env = make_env(robot, impl=impl, worlds=batch if impl == "warp" else None)
-    fn = make_trajectory(env, batch, steps)
+    fn = compiled_trajectory(env, batch, steps)  # random actions for both agents, auto-reset
     key = jax.random.PRNGKey(seed)
     runs = [jax.tree.map(np.asarray, jax.block_until_ready(fn(key))) for _ in range(2)]
     return {"robot": robot, "impl": impl, "batch": batch, "steps": steps, "seed": seed,
