@@ -27,7 +27,7 @@ from mjx_assist.training.run_log import ProgressBar
 STARTS = ("staggered", "lockstep")
 TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size",
              "pi_lr", "q_lr", "info_every", "info_lr", "matmul_precision",
-             "compute_dtype")
+             "compute_dtype", "update_unroll")
 LTD3_FLAGS = ("info_every", "info_lr")
 
 
@@ -41,6 +41,9 @@ def parse(argv=None):
     p.add_argument("--impl", default="jax", help=f"physics backend: {', '.join(IMPLS)} (MuJoCo Warp; needs warp-lang)")
     p.add_argument("--physics-precision", default="", choices=("", "float32"),
                    help="float32: the env's dot products in full float32 (on a GPU JAX's default may run them in TF32)")
+    p.add_argument("--warp-deterministic", action="store_true",
+                   help="with --impl warp: MuJoCo Warp's kernels in Warp's run-to-run deterministic mode "
+                   "(a seed repeats)")
     p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")
     p.add_argument("--pi-out-scale", type=float, help="factor on the policy output layer's initial weights; "
                    "default 0.01")
@@ -62,6 +65,8 @@ def parse(argv=None):
     td3.add_argument("--info-lr", type=float, help="LTD3: Adam learning rate of the information step (3e-4)")
     td3.add_argument("--compute-dtype", help="the networks' compute dtype: float32 or bfloat16 (mixed precision; "
                      "parameters and losses stay float32); default float32")
+    td3.add_argument("--update-unroll", type=int, help="update-scan steps per loop iteration (fewer host round "
+                     "trips on a GPU; the same updates to float rounding); default 1")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "
                      "tensorfloat32 or bf16 (bfloat16 operands, float32 sums); default: JAX's setting")
     p.add_argument("--seed", type=int, default=0)
@@ -121,8 +126,10 @@ def parse(argv=None):
             if args.starts not in STARTS:
                 p.error(f"unknown starts {args.starts!r}; valid: {', '.join(STARTS)}")
             run["stagger_starts"] = args.starts == "staggered"
+        if args.warp_deterministic and args.impl != "warp":
+            p.error("--warp-deterministic is MuJoCo Warp's setting: it needs --impl warp")
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles, impl=args.impl,
-                        matmul_precision=args.physics_precision)
+                        matmul_precision=args.physics_precision, warp_deterministic=args.warp_deterministic)
         ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
         cfg = TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run)
         td3 = {k: v for k in TD3_FLAGS if (v := getattr(args, k)) is not None}

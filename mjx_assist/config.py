@@ -36,6 +36,10 @@ class EnvConfig:
     """The env's float32 dot products (MJX's physics, the servo, the reward): "" keeps JAX's setting, which on an
     H100 runs them in TF32 (a 10-bit mantissa; docs/benchmarks.md: it moves single envs' trajectories within a
     step); "float32" computes them in full float32, the physics the CPU parity suite checks."""
+    warp_deterministic: bool = False
+    """Under impl "warp": compile MuJoCo Warp's kernels in Warp's run-to-run deterministic mode, so that a seed
+    repeats on a GPU (Warp's default atomics make two runs part from the first step: docs/benchmarks.md). Warp's
+    setting is one per process (envs/physics.py set_warp_determinism). MJX-JAX repeats either way and ignores it."""
 
 
 @dataclass(frozen=True)
@@ -168,6 +172,11 @@ class TD3Config:
     its predicate back to the host). The same updates in the same order, equal to float rounding (XLA fuses
     the unrolled steps differently: 9e-8 apart after 5 probe epochs on CPU, tests/test_td3.py); it applies
     where an epoch's updates are a multiple of policy_delay. False: the branch (to time against)."""
+    update_unroll: int = 1
+    """Steps of the update scan unrolled into one loop iteration (lax.scan's unroll). On a GPU each iteration
+    waits for the host to read the loop's predicate back and launch the next (docs/benchmarks.md: about as much
+    idle as the updates' kernels take); unrolling makes fewer, longer iterations of the same updates in the same
+    order, equal to float rounding (XLA may fuse across the unrolled steps). 1: no unrolling."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;
@@ -271,7 +280,7 @@ class TrainConfig:
             _check(value >= 0, f"{name} must be non-negative, got {value}")
         for name, value in [("td3.batch_size", t.batch_size), ("td3.replay_size", t.replay_size),
                             ("td3.policy_delay", t.policy_delay), ("td3.embed_max", t.embed_max),
-                            ("td3.info_every", t.info_every)]:
+                            ("td3.info_every", t.info_every), ("td3.update_unroll", t.update_unroll)]:
             _check(isinstance(value, int) and value >= 1, f"{name} must be an integer of at least 1, got {value!r}")
         _check(t.compute_dtype in ("float32", "bfloat16"),
                f"td3.compute_dtype must be 'float32' or 'bfloat16', got {t.compute_dtype!r}")

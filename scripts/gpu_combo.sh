@@ -55,6 +55,9 @@ speed() {
       wide128) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 \
         > $R/bench_train_wide128.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
+      # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
+      ppowarp) $B --method ppo-lppo-adv --impl warp > $R/bench_train_ppowarp.log 2>&1 ;;
+      ppowarpdet) $B --method ppo-lppo-adv --impl warp --warp-deterministic > $R/bench_train_ppowarpdet.log 2>&1 ;;
     esac
     log "bench_train $part rc=$?"
   done
@@ -97,6 +100,13 @@ profiles() {
       # on MuJoCo Warp (needs warp-lang on PYTHONPATH): which kernels, and how much idle, in its epochs
       wide64warp) $B $W --impl warp --profile $T/wide64warp > $R/bench_profile_wide64warp.log 2>&1 ;;
       ppowarp) $B --method ppo-lppo-adv --impl warp --profile $T/ppowarp > $R/bench_profile_ppowarp.log 2>&1 ;;
+      # wide64 on Warp with Warp's run-to-run deterministic kernels (env.warp_deterministic)
+      wide64warpdet) $B $W --impl warp --warp-deterministic --profile $T/wide64warpdet \
+        > $R/bench_profile_wide64warpdet.log 2>&1 ;;
+      # the update scan unrolled 4 steps per loop iteration (td3.update_unroll): fewer host round trips
+      wide64u4) $B $W --update-unroll 4 --profile $T/wide64u4 > $R/bench_profile_wide64u4.log 2>&1 ;;
+      wide64warpu4) $B $W --impl warp --update-unroll 4 --profile $T/wide64warpu4 \
+        > $R/bench_profile_wide64warpu4.log 2>&1 ;;
     esac
     log "bench_train --profile $part rc=$?"
   done
@@ -196,6 +206,48 @@ if [ "${JOB:-}" = next ]; then
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed_cached td3ppo wide wide64 wide128 )
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  exit 0
+fi
+# JOB=next6: what decides MuJoCo Warp as the default and TD3's wall time, after next5 found that a seed does not
+# repeat on Warp and that the TD3 update loop waits on the host as long as it computes:
+# (A) studies/repeat.py on Warp with Warp's run-to-run deterministic kernels (env.warp_deterministic) and
+#     without (with the divergence by step, MJX-JAX beside it), two processes run while (B) compiles;
+# (B) wide64's epochs profiled alone: on JAX; on Warp with and without the deterministic kernels; with the update
+#     scan unrolled 4 steps per iteration (td3.update_unroll) on both backends (~6 min); then PPO-LPPO-adv's
+#     training speed on Warp with and without them (~2 min);
+# (C) the env on Warp with and without them, 8 192 and 32 768 envs, one process each (~3 min);
+# (D) warp_profile at 32 768 envs, counting the graphs Warp captures per substep (the idle's suspect), with and
+#     without them (~3 min);
+# (E) the precision study that next5 lost (~3 min);
+# (F) wide64 trained on Warp with the deterministic kernels (3 seeds x 2 M) and evaluated (~4 min).
+# A short lease loses (F), (E), then (D).
+if [ "${JOB:-}" = next6 ]; then
+  ROOT=$PWD  # the checkout: gpu_td3_ab.sh copies it (scripts included)
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  . /tmp/whl/gpu_warp.sh
+  cd /tmp/wcode
+  export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  RP="python -m mjx_assist.studies.repeat --robot jaco --batch 8192 --steps 50 --out $R/repeat.jsonl"
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp --warp-deterministic > $R/repeat_det.log 2>&1
+    log "repeat warp deterministic rc=$?" ) &
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp jax > $R/repeat.log 2>&1; log "repeat warp jax rc=$?" ) &
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles_cached wide64 wide64warp wide64warpdet wide64u4 wide64warpu4
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 speed ppowarp ppowarpdet
+  BE="python -m mjx_assist.studies.bench --robot jaco --batch 8192 32768 --steps 50 --repeats 2 --impl warp"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BE --out $R/bench_det.jsonl > $R/bench_warp.log 2>&1; log "bench warp rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BE --warp-deterministic --out $R/bench_det.jsonl > $R/bench_warp_det.log 2>&1
+  log "bench warp deterministic rc=$?"
+  WP="python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 --out $R/warp_profile.jsonl"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP > $R/warp_profile.log 2>&1; log "warp_profile rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-deterministic > $R/warp_profile_det.log 2>&1
+  log "warp_profile deterministic rc=$?"
+  python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \
+    --out $R/precision.jsonl > $R/precision.log 2>&1; log "precision rc=$?"
+  rm -f $R/TRAINED
+  ( cd $ROOT && unset JAX_COMPILATION_CACHE_DIR && ARMS=wide64warpdet AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  touch $R/DONE
   exit 0
 fi
 # JOB=next5: what 2026-12-23's H200 lease (next4) left, and what it raised, in the order of what decides the most:

@@ -36,6 +36,8 @@ declare -A FLAGS=(
   [wide64bf]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --matmul-precision bf16"
   # wide64 on MuJoCo Warp (issues 22 and 23: its env part is the larger share of a wide epoch)
   [wide64warp]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --impl warp"
+  # the same with Warp's run-to-run deterministic kernels (on a GPU a Warp run does not repeat its seed otherwise)
+  [wide64warpdet]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --impl warp --warp-deterministic"
   # wide64 with the networks computing in bfloat16 (mixed precision: parameters and losses stay float32)
   [wide64bfc]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --compute-dtype bfloat16"
   [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M

@@ -63,7 +63,7 @@ def test_bench_keeps_the_figures_of_the_configurations_that_ran(tmp_path, monkey
     host) still records the others, line by line as they finish, and ends with one line naming the failures."""
     from mjx_assist.studies import bench
 
-    def measure(robot, batch, steps, repeats, variant="faithful", impl="jax"):
+    def measure(robot, batch, steps, repeats, variant="faithful", impl="jax", warp_deterministic=False):
         if impl == "warp":
             raise ModuleNotFoundError("No module named 'warp'\nmore")
         return {"robot": robot, "impl": impl, "batch": batch, "fusion_barrier": True, "device": "cpu",
@@ -99,14 +99,18 @@ def test_bench_compile_only_compiles_every_configuration_and_runs_none(tmp_path,
         def __call__(self, *args):
             raise AssertionError("--compile-only ran a rollout")
 
-    monkeypatch.setattr(bench, "make_env",
-                        lambda robot, model_edit=None, impl="jax", worlds=None: (robot, impl, worlds))
+    monkeypatch.setattr(bench, "make_env", lambda robot, model_edit=None, impl="jax", worlds=None,
+                        warp_deterministic=False: (robot, impl, worlds, warp_deterministic))
     monkeypatch.setattr(bench, "make_rollout", Rollout)
     out = tmp_path / "bench.jsonl"
     bench.main(["--compile-only", "--robot", "jaco", "pr2", "--batch", "8", "16", "--steps", "3", "--impl", "jax",
                 "warp", "--out", str(out)])
-    assert compiled == [((r, i, b if i == "warp" else None), b, 3) for r in ("jaco", "pr2") for b in (8, 16)
+    assert compiled == [((r, i, b if i == "warp" else None, False), b, 3) for r in ("jaco", "pr2") for b in (8, 16)
                         for i in ("jax", "warp")]
     assert not out.exists() and capsys.readouterr().out.count("compiled ") == 8
+    # Warp's deterministic kernels reach the Warp envs only
+    compiled.clear()
+    bench.main(["--compile-only", "--batch", "8", "--steps", "3", "--impl", "jax", "warp", "--warp-deterministic"])
+    assert compiled == [(("jaco", "jax", None, False), 8, 3), (("jaco", "warp", 8, True), 8, 3)]
     with pytest.raises(SystemExit):
         bench.main(["--compile-only", "--engine", "pybullet"])

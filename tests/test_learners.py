@@ -152,6 +152,8 @@ def test_configs_are_frozen_and_validated():
             TrainConfig.preset("fast", **kwargs)
     with pytest.raises(ValueError, match="unknown preset 'slow'; valid: fast, paper"):
         TrainConfig.preset("slow")
+    with pytest.raises(ValueError, match=r"^td3.update_unroll must be an integer of at least 1, got 0$"):
+        TrainConfig.preset("fast", method="td3-td3", td3={"update_unroll": 0})
     paper = TrainConfig.preset("paper")
     assert paper.steps_per_epoch == 4000 and paper.num_epochs == 1500
     assert TrainConfig.from_json(paper.to_json()) == paper

@@ -682,7 +682,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
-                         "wide64bf", "wide64bfc", "wide64warp", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "ltd3", "ltd3info", "ltd3adv",
+                         "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -708,6 +709,9 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     w64warp = cfgs["wide64warp"]
     assert w64warp.env.impl == "warp" and dataclasses.replace(w64warp, env=cfgs["wide64"].env,
                                                               run=cfgs["wide64"].run) == cfgs["wide64"]
+    det = cfgs["wide64warpdet"]
+    assert det.env == dataclasses.replace(w64warp.env, warp_deterministic=True) and not w64warp.env.warp_deterministic
+    assert dataclasses.replace(det, env=w64warp.env, run=w64warp.run) == w64warp
     # ltd3info: TD3-LTD3 but for the information step's pace, half the actor's as in the LTD3 reference code
     info, ltd3 = cfgs["ltd3info"].td3, cfgs["ltd3"].td3
     assert dataclasses.replace(info, info_lr=ltd3.info_lr, info_every=ltd3.info_every) == ltd3
@@ -720,7 +724,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
-                     "wide64warp": [], "ltd3info": [], "ppowarp": []}
+                     "wide64warp": [], "wide64warpdet": [], "ltd3info": [], "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])

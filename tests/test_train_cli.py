@@ -290,6 +290,7 @@ BAD_INPUT = [
     ("eval", ("--checkpoint", "/nonexistent/run", "--episodes", "0"), "--episodes must be at least 1"),
     ("eval", ("--checkpoint", "/nonexistent/a", "--receiver", "/nonexistent/b", "/nonexistent/c"),
      "--json is needed with several checkpoints or receivers (no run directory owns the matrix)"),
+    ("train", ("--warp-deterministic",), "--warp-deterministic is MuJoCo Warp's setting: it needs --impl warp"),
     ("train", ("--coordinator", "localhost:1"), "--coordinator needs --num-processes and --process-id"),
     ("train", ("--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"),
      "--process-id must be in [0, 2)"),

@@ -363,6 +363,8 @@ def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd, tmp_pa
     assert all(r["batch"] == 2 and r["physics_steps_per_s"] > 0 for r in rows)
     # on CPU the trace holds the XLA ops of the JAX layers (Warp's own CPU kernels are none of them); the env
     # step runs more of them than the bare substeps
+    # on CPU MJX launches Warp's kernels through XLA ("jax" mode): no CUDA graph is captured or held
+    assert all(r["warp_captures_per_substep"] == 0 and r["warp_graphs_cached"] == 0 for r in rows[1:])
     traces = {r["layer"]: r["device_trace"] for r in rows}
     assert traces["warp"] == {"events": 0}
     assert 0 < traces["mjx"]["events"] < traces["env"]["events"]
@@ -384,10 +386,15 @@ def test_repeat_study_compares_two_runs_bit_for_bit(capfd):
 
     q, r = np.zeros((4, 2, 3), np.float32), np.zeros((4, 2), np.float32)
     q2 = q.copy()
-    q2[2, 1, 0] = 1e-7  # step 3, env 1
+    q2[2:, 1, 0] = 1e-7  # from step 3 on, env 1
     out = repeat.compare((q, r), (q2, r))
     assert (out["identical"], out["envs_differing"], out["first_step_differing"]) == (False, 0.5, 3)
     assert out["max_abs_dqpos"] == pytest.approx(1e-7) and out["max_abs_dreward"] == 0.0
+    # how far apart by step (the 1-based checkpoints within the run and its last) and in return
+    assert out["max_dqpos_at"] == {"1": 0.0, "2": 0.0, "4": pytest.approx(1e-7)} and out["mean_dreturn"] == 0.0
+    r3 = r.copy()
+    r3[:, 0] = 0.5  # env 0's return 2.0 higher, env 1's the same
+    assert repeat.compare((q, r), (q, r3))["mean_dreturn"] == pytest.approx(1.0)
     r2 = r.copy()
     r2[0, 0] = np.nan  # a NaN in one run only differs; in both at the same place it does not
     assert repeat.compare((q, r), (q, r2))["first_step_differing"] == 1
@@ -415,3 +422,65 @@ def test_warp_graph_modes_launch_the_same_kernels(pair):
         make_env("jaco", impl="warp", worlds=BATCH, warp_graph="warp")
     with pytest.raises(ValueError, match="the jax impl takes none"):
         make_env("jaco", warp_graph="jax")
+
+
+_DETERMINISTIC_RUN = """
+import json, sys
+import jax, numpy as np
+import warp as wp
+from mjx_assist.config import EnvConfig
+from mjx_assist.envs import env_for
+env = env_for(EnvConfig(robot="jaco", impl="warp", warp_deterministic=True), worlds={batch})
+actions = np.load(sys.argv[1])
+state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey({seed}), {batch}))
+step = jax.jit(jax.vmap(env.step))
+for robot, human in zip(actions["robot"], actions["human"]):
+    state = step(state, {{"robot": robot, "human": human}})
+np.savez(sys.argv[2], qpos=np.asarray(state.data.qpos), reward=np.asarray(state.reward))
+modes = sorted({{int(m.options["deterministic"]) for m in wp._src.context.user_modules.values()}})
+print(json.dumps({{"modes": modes, "physics": env.physics.deterministic}}))
+"""
+
+
+def test_warp_deterministic_kernels_are_the_processs_and_step_as_the_default_on_cpu(pair, tmp_path):
+    """env.warp_deterministic: in a fresh process (Warp's modules are the process's), every Warp module, MuJoCo
+    Warp's included, is compiled in Warp's RUN_TO_RUN mode, and on a CPU (kernels one thread at a time, whose
+    atomics are already ordered) the env steps exactly as with the default kernels. In this process, which
+    has default Warp envs, a deterministic one is a one-line error; the jax impl takes none, and an EnvConfig
+    played on MJX-JAX drops it."""
+    import subprocess
+
+    from mjx_assist.envs import env_for
+
+    actions = _random_actions(SEED, 3)
+    np.savez(tmp_path / "actions.npz", robot=np.stack([a["robot"] for a in actions]),
+             human=np.stack([a["human"] for a in actions]))
+    script = _DETERMINISTIC_RUN.format(batch=BATCH, seed=SEED)
+    proc = subprocess.run([sys.executable, "-c", script, str(tmp_path / "actions.npz"), str(tmp_path / "det.npz")],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    info = json.loads([line for line in proc.stdout.splitlines() if line.startswith("{")][-1])
+    assert info == {"modes": [1], "physics": True}
+    default = pair[1]
+    state = default.reset(jax.random.split(jax.random.PRNGKey(SEED), BATCH))
+    for a in actions:
+        state = default.step(state, a)
+    det = np.load(tmp_path / "det.npz")
+    np.testing.assert_array_equal(det["qpos"], np.asarray(state.data.qpos))
+    np.testing.assert_array_equal(det["reward"], np.asarray(state.reward))
+
+    assert default.env.physics.deterministic is False
+    with pytest.raises(ValueError, match="steps MuJoCo Warp with deterministic=False; .* one setting per process"):
+        make_env("jaco", impl="warp", worlds=BATCH, warp_deterministic=True)
+    with pytest.raises(ValueError, match="the jax impl takes none"):
+        make_env("jaco", warp_deterministic=True)
+    played_on_jax = env_for(EnvConfig(robot="jaco", impl="jax", warp_deterministic=True))
+    assert played_on_jax.impl == "jax" and played_on_jax.warp_deterministic is False
+    # train.py's flag reaches the config, which keeps it; a config from before the field read as Warp's default
+    from cli_scripts import script
+
+    cfg = script("train").parse(["--impl", "warp", "--warp-deterministic", "--run-dir", str(tmp_path / "r")])[0]
+    assert cfg.env.warp_deterministic and TrainConfig.from_json(cfg.to_json()).env.warp_deterministic
+    old = json.loads(cfg.to_json())
+    del old["env"]["warp_deterministic"]
+    assert TrainConfig.from_json(json.dumps(old)).env.warp_deterministic is False

@@ -77,6 +77,7 @@ class FeedingEnv:
         worlds: int | None = None,
         matmul_precision: str = "",
         warp_graph: str | None = None,
+        warp_deterministic: bool = False,
     ):
         """`model_edit(mj_model)`, if given, changes both compiled scenes in place before they go to MJX
         (the benchmark uses it to measure what each physics setting costs). `robot_angles="sincos"` is a
@@ -84,7 +85,9 @@ class FeedingEnv:
         `impl`: the physics backend, "jax" (MJX) or "warp" (MuJoCo Warp), which needs `worlds`, the most
         envs stepped together in one batched call (all seeds), to size its shared contact buffer
         (envs/physics.py); a call with more reports `metrics["overflow"]`. `warp_graph` (Warp only): how its
-        kernels are launched from JAX (physics.WARP_GRAPHS; None: MJX's default), for measuring what each costs."""
+        kernels are launched from JAX (physics.WARP_GRAPHS; None: MJX's default), for measuring what each costs.
+        `warp_deterministic` (Warp only): its kernels in Warp's run-to-run deterministic mode
+        (physics.set_warp_determinism: one setting per process)."""
         if human not in HUMAN_MODES:
             raise ValueError(f"unknown human mode {human!r}; valid: {', '.join(HUMAN_MODES)}")
         if robot_angles not in ROBOT_ANGLES:
@@ -104,8 +107,8 @@ class FeedingEnv:
         m = self.mj_model["male"]
         self.dt = float(m.opt.timestep)
 
-        self.physics = make_physics(impl, self.mj_model, worlds, warp_graph)
-        self.impl, self.worlds = impl, worlds
+        self.physics = make_physics(impl, self.mj_model, worlds, warp_graph, warp_deterministic)
+        self.impl, self.worlds, self.warp_deterministic = impl, worlds, warp_deterministic
         # Both genders compile to one structure; only some arrays differ. Keep the male tree and swap in the
         # female leaves per environment (under Warp they are per-world model arrays, which it batches).
         male, female = self.physics.models["male"], self.physics.models["female"]

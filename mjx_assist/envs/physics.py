@@ -38,16 +38,18 @@ _WARP_PAIR_CONTACTS = {
 }
 
 
-def make_physics(impl: str, mj_models: dict, worlds: int | None = None, warp_graph: str | None = None):
+def make_physics(impl: str, mj_models: dict, worlds: int | None = None, warp_graph: str | None = None,
+                 deterministic: bool = False):
     """The backend `impl` ("jax" or "warp") for the compiled scenes {gender: MjModel}. `worlds` (Warp only):
     the most environments one batched call steps together (all seeds); it sizes Warp's shared contact
-    buffer. `warp_graph` (Warp only): one of WARP_GRAPHS, None for MJX's default. One-line ValueError for an
-    unknown impl or a bad `worlds` or `warp_graph`."""
+    buffer. `warp_graph` (Warp only): one of WARP_GRAPHS, None for MJX's default. `deterministic` (Warp only):
+    compile MuJoCo Warp's kernels in Warp's run-to-run deterministic mode (set_warp_determinism). One-line
+    ValueError for an unknown impl or a bad `worlds` or `warp_graph`."""
     if impl not in IMPLS:
         raise ValueError(f"unknown impl {impl!r}; valid: {', '.join(IMPLS)}")
     if impl == "jax":
-        if worlds is not None or warp_graph is not None:
-            raise ValueError("worlds and warp_graph are MuJoCo Warp's settings; the jax impl takes none")
+        if worlds is not None or warp_graph is not None or deterministic:
+            raise ValueError("worlds, warp_graph and deterministic are MuJoCo Warp's settings; the jax impl takes none")
         return JaxPhysics(mj_models)
     if not isinstance(worlds, int) or isinstance(worlds, bool) or worlds < 1:
         raise ValueError(f"impl 'warp' needs worlds, the most envs stepped together, an integer >= 1; got {worlds!r}")
@@ -55,7 +57,33 @@ def make_physics(impl: str, mj_models: dict, worlds: int | None = None, warp_gra
         raise ValueError(f"unknown warp_graph {warp_graph!r}; valid: {', '.join(WARP_GRAPHS)}")
     if warp_graph == "warp" and jax.default_backend() != "gpu":
         raise ValueError("warp_graph 'warp' captures CUDA graphs: it needs a GPU (here: 'jax' or 'none')")
-    return WarpPhysics(mj_models, worlds, warp_graph)
+    return WarpPhysics(mj_models, worlds, warp_graph, deterministic)
+
+
+# The determinism every Warp env of this process was made with (Warp's modules are the process's: one setting)
+_WARP_DETERMINISM: list[bool] = []
+
+
+def set_warp_determinism(deterministic: bool):
+    """Compile MuJoCo Warp's kernels in Warp's RUN_TO_RUN mode (`deterministic`) or its default. On a GPU
+    MuJoCo Warp hands out contact slots and constraint rows through atomic counters and sums forces with atomic
+    adds, so two runs of one seed part from the first step (docs/benchmarks.md, studies/repeat.py); in
+    RUN_TO_RUN mode Warp orders each such atomic by thread (two passes for counters, a sort before each sum),
+    at a cost in speed. On a CPU, Warp's kernels run one thread at a time and the mode changes nothing they
+    compute. The mode is a Warp module option, and the modules are shared by the whole process: the first
+    Warp env sets it, and an env asking for the other is a one-line ValueError."""
+    import warp as wp
+
+    if _WARP_DETERMINISM and _WARP_DETERMINISM[0] != deterministic:
+        raise ValueError(f"this process steps MuJoCo Warp with deterministic={_WARP_DETERMINISM[0]}; Warp's "
+                         "kernels are shared by the process, so one setting per process")
+    mode = wp.DeterministicMode.RUN_TO_RUN if deterministic else wp.DeterministicMode.NOT_GUARANTEED
+    wp.config.deterministic = mode  # the modules made from here on: most of MuJoCo Warp's, at its first step
+    for module in list(wp._src.context.user_modules.values()):  # those made at import
+        if module.options.get("deterministic") != mode:
+            wp.set_module_options({"deterministic": mode}, module)
+    if not _WARP_DETERMINISM:
+        _WARP_DETERMINISM.append(deterministic)
 
 
 class JaxPhysics:
@@ -92,11 +120,12 @@ class JaxPhysics:
 class WarpPhysics:
     impl = "warp"
 
-    def __init__(self, mj_models: dict, worlds: int, graph: str | None = None):
+    def __init__(self, mj_models: dict, worlds: int, graph: str | None = None, deterministic: bool = False):
         import warp as wp
         from mujoco.mjx.third_party.mujoco_warp._src.types import ConstraintType, OverflowType
 
-        self.worlds = worlds
+        set_warp_determinism(deterministic)
+        self.worlds, self.deterministic = worlds, deterministic
         # the same flags as the errors the env reports; not the solver's iteration limit, which the scenes
         # reach by design (opt.iterations is small, as under MJX-JAX, which runs it silently)
         self._lost = int(OverflowType.NEFC | OverflowType.NJMAX_NNZ | OverflowType.BROADPHASE

@@ -37,6 +37,8 @@ def env_fingerprint(env) -> str:
         h.update(f"{attr}={getattr(env, attr, None)!r}".encode())
     if getattr(env, "impl", "jax") != "jax":  # the JAX env's fingerprints stay those computed before Warp came
         h.update(f"impl={env.impl}".encode())
+    if getattr(env, "warp_deterministic", False):
+        h.update(b"warp_deterministic")
     for name, array in sorted((getattr(env, "bank", None) or {}).items()):
         h.update(name.encode() + np.ascontiguousarray(np.asarray(array)).tobytes())
     return h.hexdigest()[:20]

@@ -72,13 +72,17 @@ def make_rollout(env, batch: int, steps: int):
     return jax.jit(rollout)
 
 
-def bench_env(robot: str, batch: int, variant: str = "faithful", impl: str = "jax"):
-    """The env a configuration steps: the variant's scene; under Warp, a contact buffer sized for the batch."""
-    return make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if impl == "warp" else None)
+def bench_env(robot: str, batch: int, variant: str = "faithful", impl: str = "jax", warp_deterministic=False):
+    """The env a configuration steps: the variant's scene; under Warp, a contact buffer sized for the batch (and
+    with `warp_deterministic`, Warp's deterministic kernels: one setting per process)."""
+    warp = impl == "warp"
+    return make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=batch if warp else None,
+                    warp_deterministic=warp and warp_deterministic)
 
 
-def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "faithful", impl: str = "jax") -> dict:
-    fn = make_rollout(bench_env(robot, batch, variant, impl), batch, steps)
+def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "faithful", impl: str = "jax",
+            warp_deterministic: bool = False) -> dict:
+    fn = make_rollout(bench_env(robot, batch, variant, impl, warp_deterministic), batch, steps)
     t0 = time.perf_counter()
     lost = [jax.block_until_ready(fn(jax.random.PRNGKey(0)))[1]]
     compile_s = time.perf_counter() - t0
@@ -95,6 +99,7 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
         "impl": impl,
         "variant": variant,
         "fusion_barrier": mjx_patch.APPLIED,
+        "warp_deterministic": impl == "warp" and warp_deterministic,
         "batch": batch,
         "steps": steps,
         "device": jax.devices()[0].device_kind,
@@ -104,9 +109,10 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
     }
 
 
-def compile_only(robot: str, batch: int, steps: int, variant: str = "faithful", impl: str = "jax") -> float:
+def compile_only(robot: str, batch: int, steps: int, variant: str = "faithful", impl: str = "jax",
+                 warp_deterministic: bool = False) -> float:
     """Seconds to compile (or load from the persistent cache) the rollout `measure` would time; runs nothing."""
-    env = bench_env(robot, batch, variant, impl)
+    env = bench_env(robot, batch, variant, impl, warp_deterministic)
     t0 = time.perf_counter()
     make_rollout(env, batch, steps).lower(jax.random.PRNGKey(0)).compile()
     return round(time.perf_counter() - t0, 1)
@@ -121,6 +127,8 @@ def main(argv=None):
     p.add_argument("--variant", nargs="+", default=["faithful"], choices=list(VARIANTS))
     p.add_argument("--impl", nargs="+", default=["jax"], choices=list(IMPLS),
                    help="MJX implementations to time side by side (warp needs warp-lang)")
+    p.add_argument("--warp-deterministic", action="store_true",
+                   help="the Warp envs with Warp's run-to-run deterministic kernels (envs/physics.py)")
     p.add_argument("--out", help="append results as JSON lines to this file")
     p.add_argument("--compile-only", action="store_true",
                    help="compile each configuration (into JAX's persistent cache, where set) and time nothing")
@@ -143,7 +151,7 @@ def main(argv=None):
             for variant in args.variant:
                 for batch in args.batch:
                     for impl in args.impl:
-                        seconds = compile_only(robot, batch, args.steps, variant, impl)
+                        seconds = compile_only(robot, batch, args.steps, variant, impl, args.warp_deterministic)
                         print(f"compiled {robot} {impl} {variant} batch {batch} steps {args.steps}: {seconds} s",
                               flush=True)
         return
@@ -158,7 +166,8 @@ def main(argv=None):
                 for batch in args.batch:
                     for impl in args.impl:
                         try:
-                            res = measure(robot, batch, args.steps, args.repeats, variant, impl)
+                            res = measure(robot, batch, args.steps, args.repeats, variant, impl,
+                                          args.warp_deterministic)
                         except Exception as e:  # noqa: BLE001  one failing configuration (a missing warp-lang,
                             # a buffer overflow) must not cost the lease the others' figures
                             failed.append(f"{robot} {impl} {variant} batch {batch}: {type(e).__name__}: "

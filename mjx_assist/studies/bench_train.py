@@ -45,9 +45,10 @@ STARTS = ("staggered", "lockstep")
 
 
 def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1, td3=None,
-            env=None):
+            env=None, warp_deterministic=False):
     """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
-    `env`: another env than the robot's (the tests' probe task)."""
+    `env`: another env than the robot's (the tests' probe task); `warp_deterministic`: env.warp_deterministic
+    for the Warp runs."""
     run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds}
     if num_envs:
         run["num_envs"] = num_envs
@@ -56,7 +57,8 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     if steps_per_env:
         run["steps_per_env"] = steps_per_env
     extra = {"td3": td3} if td3 and METHODS[method].off_policy else {}
-    cfg = TrainConfig.preset(preset, method=method, env=EnvConfig(robot=robot, impl=impl), **run, **extra)
+    env_cfg = EnvConfig(robot=robot, impl=impl, warp_deterministic=impl == "warp" and warp_deterministic)
+    cfg = TrainConfig.preset(preset, method=method, env=env_cfg, **run, **extra)
     trainer = make_trainer(cfg, env)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
@@ -121,8 +123,12 @@ def main(argv=None):
     p.add_argument("--compute-dtype", help="TD3 methods: td3.compute_dtype (float32, bfloat16); default float32")
     p.add_argument("--matmul-precision", help="TD3 methods: td3.matmul_precision of the updates (float32, "
                    "tensorfloat32, bf16); default: JAX's setting")
+    p.add_argument("--update-unroll", type=int, help="TD3 methods: td3.update_unroll (update-scan steps per loop "
+                   "iteration); default 1")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
+    p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
+                   "(Warp's run-to-run deterministic kernels)")
     p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
@@ -135,7 +141,8 @@ def main(argv=None):
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
-                             ("branchless_delay", False if args.branch_delay else None))
+                             ("branchless_delay", False if args.branch_delay else None),
+                             ("update_unroll", args.update_unroll))
            if v is not None}
     jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
@@ -143,7 +150,8 @@ def main(argv=None):
     print("|---|---|---|---|---|---|---|---|---|")
     for impl, method, n, starts in jobs:
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
-                                                  starts, impl, args.num_seeds, td3)
+                                                  starts, impl, args.num_seeds, td3,
+                                                  warp_deterministic=args.warp_deterministic)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None
@@ -164,6 +172,7 @@ def main(argv=None):
                                     "s_per_epoch": per_epoch, "env_steps_per_s": sps, "device": device,
                                     "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
                                     "backend": jax.default_backend(), "profile": prof,
+                                    "warp_deterministic": cfg.env.warp_deterministic,
                                     "xla_flags": os.environ.get("XLA_FLAGS", ""),
                                     "matmul_precision": jax.config.jax_default_matmul_precision,
                                     "td3_matmul_precision": cfg.td3.matmul_precision
@@ -171,6 +180,8 @@ def main(argv=None):
                                     "td3_compute_dtype": cfg.td3.compute_dtype
                                     if METHODS[method].off_policy else None,
                                     "td3_branchless_delay": cfg.td3.branchless_delay
+                                    if METHODS[method].off_policy else None,
+                                    "td3_update_unroll": cfg.td3.update_unroll
                                     if METHODS[method].off_policy else None}) + "\n")
 
 

@@ -21,13 +21,18 @@ solver, ...). `--device-trace DIR` records one timed call of each layer with `ja
 CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time: whether
 layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp jax none` repeats the
 layers with each way of launching Warp's kernels from JAX (envs/physics.py WARP_GRAPHS; "default" is MJX's
-choice: "warp" on a GPU). Prints one JSON line per layer, batch and graph mode; `--out` appends them.
+choice: "warp" on a GPU). In the JAX layers each row also counts the CUDA graphs Warp captured during the timed
+calls, per substep (`warp_captures_per_substep`), and the graphs MJX's Warp calls hold afterwards: in the "warp"
+mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call site,
+warp/_src/jax/ffi.py), and each new capture runs MuJoCo Warp's Python launch code on the host while the GPU
+waits. Prints one JSON line per layer, batch and graph mode; `--out` appends them.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import contextlib
 import json
 import os
 import time
@@ -147,6 +152,33 @@ def device_trace(call, trace_dir, top: int = 10) -> dict:
             "top": [{"kernel": k, "ms": round(v, 3), "events": count[k]} for k, v in ms.most_common(top)]}
 
 
+@contextlib.contextmanager
+def counting_captures():
+    """Counts, in its one-element list, the CUDA graphs Warp launches right after capturing them in the block:
+    in MJX's "warp" graph mode, the calls that found no graph for their buffers (a replay launches through
+    Warp's C API instead)."""
+    import warp as wp
+
+    count, launch = [0], wp.capture_launch
+
+    def counted(*args, **kwargs):
+        count[0] += 1
+        return launch(*args, **kwargs)
+
+    wp.capture_launch = counted
+    try:
+        yield count
+    finally:
+        wp.capture_launch = launch
+
+
+def cached_graphs() -> int:
+    """The CUDA graphs all of MJX's Warp calls hold captured now."""
+    from mujoco.mjx.warp import ffi
+
+    return sum(c.graph_cache_size for c in ffi._JAX_CALLABLE_VARIADIC_TUPLE_REGISTRY.values())
+
+
 def time_best(call, repeats: int) -> float:
     best = float("inf")
     for _ in range(repeats):
@@ -157,8 +189,8 @@ def time_best(call, repeats: int) -> float:
 
 
 def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, trace_dir=None,
-            warp_graph: str | None = None) -> list[dict]:
-    env = make_env(robot, impl="warp", worlds=batch, warp_graph=warp_graph)
+            warp_graph: str | None = None, deterministic: bool = False) -> list[dict]:
+    env = make_env(robot, impl="warp", worlds=batch, warp_graph=warp_graph, warp_deterministic=deterministic)
     data = start_states(env, batch)
     device = jax.devices()[0].device_kind
     rows = []
@@ -168,7 +200,7 @@ def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, tr
             extra["device_trace"] = device_trace(
                 call, os.path.join(trace_dir, f"{robot}-{layer}-{batch}-{warp_graph or 'default'}"))
         rows.append({"robot": robot, "layer": layer, "batch": batch, "substeps": substeps, "device": device,
-                     "warp_graph": warp_graph or "default",
+                     "warp_graph": warp_graph or "default", "warp_deterministic": deterministic,
                      "physics_steps_per_s": round(batch * substeps / seconds),
                      "env_steps_per_s": round(batch * substeps / seconds / SUBSTEPS), **extra})
 
@@ -177,16 +209,24 @@ def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, tr
     row("warp", time_best(again, repeats), again,
         **({"trace_ms_per_substep": warp.trace(substeps)} if trace else {}))
 
+    def timed(call, substeps_per_call):
+        with counting_captures() as captures:
+            seconds = time_best(call, repeats)
+        return seconds, {"warp_captures_per_substep": captures[0] / (repeats * substeps_per_call),
+                         "warp_graphs_cached": cached_graphs()}
+
     fn = mjx_layer(env, substeps)
     jax.block_until_ready(fn(data))
     call = lambda: jax.block_until_ready(fn(data))
-    row("mjx", time_best(call, repeats), call)
+    seconds, graphs = timed(call, substeps)
+    row("mjx", seconds, call, **graphs)
 
     steps = max(substeps // SUBSTEPS, 1)  # whole env steps
     rollout = make_rollout(env, batch, steps)
     jax.block_until_ready(rollout(jax.random.PRNGKey(0)))
     call = lambda: jax.block_until_ready(rollout(jax.random.PRNGKey(1)))
-    row("env", time_best(call, repeats) * substeps / (SUBSTEPS * steps), call)  # per substep, as the others
+    seconds, graphs = timed(call, SUBSTEPS * steps)
+    row("env", seconds * substeps / (SUBSTEPS * steps), call, **graphs)  # per substep, as the others
     return rows
 
 
@@ -201,6 +241,8 @@ def main(argv=None):
                    help="how the JAX layers launch Warp's kernels (envs/physics.py WARP_GRAPHS), one run each")
     p.add_argument("--device-trace", metavar="DIR", help="trace one call of each layer under DIR (jax.profiler) "
                    "and add its kernels by time")
+    p.add_argument("--warp-deterministic", action="store_true",
+                   help="Warp's run-to-run deterministic kernels in every layer (one setting per process)")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
     for r in args.robot:
@@ -216,7 +258,7 @@ def main(argv=None):
         for batch in args.batch:
             for graph in args.warp_graph:
                 rows = profile(robot, batch, args.substeps, args.repeats, args.trace, args.device_trace,
-                               None if graph == "default" else graph)
+                               None if graph == "default" else graph, args.warp_deterministic)
                 for r in rows:
                     print(json.dumps(r), flush=True)
                     if args.out:

@@ -143,7 +143,8 @@ class OffPolicyTrainer(TrainerBase):
         def run(states):
             # the dots traced inside take td3.matmul_precision (the env's and the actors' keep JAX's setting)
             with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
-                states, per_update = jax.lax.scan(body, states, jnp.arange(n // period))
+                states, per_update = jax.lax.scan(body, states, jnp.arange(n // period),
+                                                  unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
                 if period > 1:  # [n / period, period, S] -> [n, S], in update order
                     per_update = jax.tree.map(lambda x: x.reshape((n,) + x.shape[2:]), per_update)
             return states, {a: summary(m) for a, m in per_update.items()}
