@@ -175,8 +175,8 @@ class TD3Config:
     update_unroll: int = 1
     """Steps of the update scan unrolled into one loop iteration (lax.scan's unroll). On a GPU each iteration
     waits for the host to read the loop's predicate back and launch the next (docs/benchmarks.md: about as much
-    idle as the updates' kernels take); unrolling makes fewer, longer iterations of the same updates in the same
-    order, equal to float rounding (XLA may fuse across the unrolled steps). 1: no unrolling."""
+    idle as the updates' kernels take); unrolling (lax.scan's `unroll`) makes fewer, longer iterations of the
+    same updates in the same order, equal to float rounding (XLA may fuse across the unrolled steps). 1: none."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;

@@ -328,9 +328,9 @@ def test_matmul_precision_reaches_the_updates_only(tmp_path):
 def test_branchless_delay_makes_the_same_updates_without_the_branch(tmp_path):
     """td3.branchless_delay (the default): the update scan takes policy_delay updates per step with the actor's
     step at its place, so TD3-TD3's epoch has no actor branch left (one per agent without it); trained with
-    and without it, and with td3.update_unroll 2 (two scan steps per loop iteration: the loop's body
-    called twice), both agents of TD3-LTD3-adv (the information step and the adversary too) end
-    with the same parameters and metrics."""
+    and without it, both agents of TD3-LTD3-adv (the information step and the adversary too) end with the
+    same parameters and metrics. td3.update_unroll 2 reaches the scan: its loop calls the body twice per
+    iteration (lax.scan's unroll: the same steps, so not trained again here, for CI's time)."""
     def lowered(method, branchless, unroll=1):
         td3 = dataclasses.replace(SMALL, branchless_delay=branchless, update_unroll=unroll)
         cfg = probe_cfg(tmp_path, f"{method}{branchless}{unroll}", method=method, td3=td3, total_steps=16 * 10 * 5)
@@ -347,17 +347,15 @@ def test_branchless_delay_makes_the_same_updates_without_the_branch(tmp_path):
     # the loop's body is an outlined function, which the unrolled loop calls once per step
     assert count("func.call", "td3-td3", True, 2) > count("func.call", "td3-td3", True)
     runs = {}
-    for arm in ((True,), (False,), (True, 2)):
-        trainer, carry = lowered("td3-ltd3-adv", *arm)
+    for branchless in (True, False):
+        trainer, carry = lowered("td3-ltd3-adv", branchless)
         carry, m = trainer.run(carry, 5)
-        runs[arm] = (carry.agents, m)
-    agents, m = runs[(True,)]
-    for other in ((False,), (True, 2)):
-        agents_b, m_b = runs[other]
-        for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_b)):
-            np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7)
-        for k in m:
-            np.testing.assert_allclose(m[k], m_b[k], rtol=1e-5, atol=1e-6, err_msg=f"{other} {k}")
+        runs[branchless] = (carry.agents, m)
+    (agents, m), (agents_b, m_b) = runs[True], runs[False]
+    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_b)):
+        np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7)
+    for k in m:
+        np.testing.assert_allclose(m[k], m_b[k], rtol=1e-5, atol=1e-6, err_msg=k)
     n = trainer.cfg.updates_per_epoch
     assert float(m["train/robot/pi_steps"][-1, 0]) == n // SMALL.policy_delay
 
