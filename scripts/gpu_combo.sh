@@ -123,6 +123,17 @@ profiles_cached() {
   log "profiles_cached: compiled $*"
   profiles "$@"
 }
+# the next5/next6 jobs' start: ROOT (the checkout, which gpu_td3_ab.sh copies), the code snapshot in /tmp/wcode
+# as the current dir, warp-lang on PYTHONPATH (gpu_warp.sh waits for its parts), one persistent compile cache
+warp_studies_setup() {
+  ROOT=$PWD
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  . /tmp/whl/gpu_warp.sh
+  cd /tmp/wcode
+  export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+}
 # issue 22: Baxter's 10^7-step soak on both backends (are its deep contacts Warp's or the scene's: the soak names
 # their geom pairs); run where warp-lang is on PYTHONPATH (gpu_warp.sh)
 soak_baxter() {
@@ -222,13 +233,7 @@ fi
 # (F) wide64 trained on Warp with the deterministic kernels (3 seeds x 2 M) and evaluated (~4 min).
 # A short lease loses (F), (E), then (D).
 if [ "${JOB:-}" = next6 ]; then
-  ROOT=$PWD  # the checkout: gpu_td3_ab.sh copies it (scripts included)
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
-  . /tmp/whl/gpu_warp.sh
-  cd /tmp/wcode
-  export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  warp_studies_setup
   RP="python -m mjx_assist.studies.repeat --robot jaco --batch 8192 --steps 50 --out $R/repeat.jsonl"
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp --warp-deterministic > $R/repeat_det.log 2>&1
     log "repeat warp deterministic rc=$?" ) &
@@ -262,13 +267,7 @@ fi
 #     one process; ~1 min); (G) the env at full float32 against JAX's default, alone (~3 min). A short lease
 #     loses (G), (F), then (E).
 if [ "${JOB:-}" = next5 ]; then
-  ROOT=$PWD  # the checkout: gpu_td3_ab.sh copies it (scripts included)
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
-  . /tmp/whl/gpu_warp.sh
-  cd /tmp/wcode
-  export PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-  export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+  warp_studies_setup
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.2 python -m mjx_assist.studies.repeat --robot jaco --impl warp jax --batch 8192 \
       --steps 50 --out $R/repeat.jsonl > $R/repeat.log 2>&1; log "repeat rc=$?" ) &
   # the JAX env again with XLA's deterministic scatters, should its default not repeat

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import time
 
 import jax
@@ -24,6 +23,7 @@ import numpy as np
 
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.wrappers import BatchedAutoReset
+from mjx_assist.studies.jsonl import emit
 from mjx_assist.studies.rollout import scripted_policy
 
 PRECISIONS = ("highest", "default", "high", "float32", "tensorfloat32", "bfloat16")
@@ -97,10 +97,7 @@ def main(argv=None):
     device = jax.devices()[0].device_kind
     for row in measure(env, args.batch, args.steps, args.repeats, args.precisions):
         row.update(robot=args.robot, impl="jax", device=device, backend=jax.default_backend())
-        print(json.dumps(row), flush=True)
-        if args.out:
-            with open(args.out, "a") as f:
-                f.write(json.dumps(row) + "\n")
+        emit(row, args.out)
 
 
 if __name__ == "__main__":

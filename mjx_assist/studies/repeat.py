@@ -19,13 +19,13 @@ run-to-run deterministic kernels (envs/physics.py set_warp_determinism; one sett
 from __future__ import annotations
 
 import argparse
-import json
 import os
 
 import jax
 import numpy as np
 
 from mjx_assist.envs import IMPLS, ROBOTS, make_env
+from mjx_assist.studies.jsonl import emit
 from mjx_assist.studies.precision import compiled_trajectory, divergence
 
 
@@ -80,11 +80,7 @@ def main(argv=None):
     if args.batch < 1 or args.steps < 1:
         p.error("--batch and --steps must be at least 1")
     for impl in args.impl:
-        row = measure(args.robot, impl, args.batch, args.steps, args.seed, args.warp_deterministic)
-        print(json.dumps(row), flush=True)
-        if args.out:
-            with open(args.out, "a") as f:
-                f.write(json.dumps(row) + "\n")
+        emit(measure(args.robot, impl, args.batch, args.steps, args.seed, args.warp_deterministic), args.out)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ all three.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import jax
@@ -26,6 +25,7 @@ from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.feeding import IN_PLAY
 from mjx_assist.envs.physics import IMPLS
 from mjx_assist.envs.wrappers import BatchedAutoReset
+from mjx_assist.studies.jsonl import emit
 
 FLOOR_HALF_SIZE = 3.0  # the floor plane of assets/furniture.xml is 6 m × 6 m, at z = 0
 BELOW_FLOOR = -0.05  # a particle this far under the floor has fallen through it
@@ -143,11 +143,7 @@ def main(argv=None):
     if min(args.steps, args.batch, args.chunk) < 1 or args.penetration <= 0:
         p.error("--steps, --batch and --chunk must be at least 1 and --penetration positive")
     for robot in robots:
-        line = json.dumps(run(robot, args.steps, args.batch, args.chunk, args.seed, args.penetration, args.impl))
-        print(line, flush=True)
-        if args.out:
-            with open(args.out, "a") as f:
-                f.write(line + "\n")
+        emit(run(robot, args.steps, args.batch, args.chunk, args.seed, args.penetration, args.impl), args.out)
 
 
 if __name__ == "__main__":

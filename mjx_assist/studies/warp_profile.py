@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import collections
 import contextlib
-import json
 import os
 import time
 
@@ -50,6 +49,7 @@ from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.control import SUBSTEPS
 from mjx_assist.envs.physics import WARP_GRAPHS
 from mjx_assist.studies.bench import make_rollout
+from mjx_assist.studies.jsonl import emit
 from mjx_assist.studies.trace_summary import device_events
 
 LAYERS = ("warp", "mjx", "env")
@@ -260,10 +260,7 @@ def main(argv=None):
                 rows = profile(robot, batch, args.substeps, args.repeats, args.trace, args.device_trace,
                                None if graph == "default" else graph, args.warp_deterministic)
                 for r in rows:
-                    print(json.dumps(r), flush=True)
-                    if args.out:
-                        with open(args.out, "a") as f:
-                            f.write(json.dumps(r) + "\n")
+                    emit(r, args.out)
 
 
 if __name__ == "__main__":
