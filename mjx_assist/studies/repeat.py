@@ -59,7 +59,7 @@ def measure(robot: str, impl: str, batch: int, steps: int, seed: int = 0, warp_d
     runs = [jax.tree.map(np.asarray, jax.block_until_ready(fn(key))) for _ in range(2)]
     return {"robot": robot, "impl": impl, "batch": batch, "steps": steps, "seed": seed,
             "device": jax.devices()[0].device_kind, "backend": jax.default_backend(),
-            "xla_flags": os.environ.get("XLA_FLAGS", ""), "warp_deterministic": warp and warp_deterministic,
+            "xla_flags": os.environ.get("XLA_FLAGS", ""), "warp_deterministic": env.warp_deterministic,
             **compare(*runs)}
 
 
