@@ -224,14 +224,15 @@ fi
 # (A) studies/repeat.py on Warp with Warp's run-to-run deterministic kernels (env.warp_deterministic) and
 #     without (with the divergence by step, MJX-JAX beside it), two processes run while (B) compiles;
 # (B) wide64's epochs profiled alone: on JAX; on Warp with and without the deterministic kernels; with the update
-#     scan unrolled 4 steps per iteration (td3.update_unroll) on both backends (~6 min); then PPO-LPPO-adv's
-#     training speed on Warp with and without them (~2 min);
+#     scan unrolled 4 steps per iteration (td3.update_unroll) on both backends (~6 min);
 # (C) the env on Warp with and without them, 8 192 and 32 768 envs, one process each (~3 min);
-# (D) warp_profile at 32 768 envs, counting the graphs Warp captures per substep (the idle's suspect), with and
-#     without them (~3 min);
-# (E) the precision study that next5 lost (~3 min);
-# (F) wide64 trained on Warp with the deterministic kernels (3 seeds x 2 M) and evaluated (~4 min).
-# A short lease loses (F), (E), then (D).
+# (D) warp_profile at 32 768 envs, counting the graphs Warp captures per substep (the idle's suspect), with MJX's
+#     graph mode and with the two staged ones (one graph per call, JAX's buffers copied in and out) (~4 min);
+# (E) PPO-LPPO-adv's training speed on Warp with and without the deterministic kernels (~2 min), then
+#     warp_profile with them (~2 min);
+# (F) the precision study that next5 lost (~3 min);
+# (G) wide64 trained on Warp with the deterministic kernels (3 seeds x 2 M) and evaluated (~4 min).
+# A short lease loses (G), (F), then (E).
 if [ "${JOB:-}" = next6 ]; then
   warp_studies_setup
   RP="python -m mjx_assist.studies.repeat --robot jaco --batch 8192 --steps 50 --out $R/repeat.jsonl"
@@ -239,13 +240,14 @@ if [ "${JOB:-}" = next6 ]; then
     log "repeat warp deterministic rc=$?" ) &
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp jax > $R/repeat.log 2>&1; log "repeat warp jax rc=$?" ) &
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles_cached wide64 wide64warp wide64warpdet wide64u4 wide64warpu4
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 speed ppowarp ppowarpdet
   BE="python -m mjx_assist.studies.bench --robot jaco --batch 8192 32768 --steps 50 --repeats 2 --impl warp"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BE --out $R/bench_det.jsonl > $R/bench_warp.log 2>&1; log "bench warp rc=$?"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BE --warp-deterministic --out $R/bench_det.jsonl > $R/bench_warp_det.log 2>&1
   log "bench warp deterministic rc=$?"
   WP="python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 --out $R/warp_profile.jsonl"
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP > $R/warp_profile.log 2>&1; log "warp_profile rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-graph default warp_staged warp_staged_ex > $R/warp_profile.log 2>&1
+  log "warp_profile rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 speed ppowarp ppowarpdet
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-deterministic > $R/warp_profile_det.log 2>&1
   log "warp_profile deterministic rc=$?"
   python -m mjx_assist.studies.precision --robot jaco --batch 8192 --steps 50 --precisions highest default \

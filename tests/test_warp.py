@@ -405,7 +405,7 @@ def test_repeat_study_compares_two_runs_bit_for_bit(capfd):
 
 def test_warp_graph_modes_launch_the_same_kernels(pair):
     """envs/physics.py WARP_GRAPHS: the env on MuJoCo Warp with its kernels launched one by one ("none") steps
-    exactly as with MJX's default (on a CPU, "jax": XLA runs them); a bad mode, the CUDA-only "warp" on a CPU,
+    exactly as with MJX's default (on a CPU, "jax": XLA runs them); a bad mode, the CUDA-only "warp" modes on a CPU,
     and a mode for the jax impl are one-line errors."""
     default = pair[1]
     env = make_env("jaco", impl="warp", worlds=BATCH, warp_graph="none")
@@ -416,10 +416,11 @@ def test_warp_graph_modes_launch_the_same_kernels(pair):
     theirs = default.step(default.reset(keys), action)
     np.testing.assert_array_equal(np.asarray(ours.data.qpos), np.asarray(theirs.data.qpos))
     np.testing.assert_array_equal(np.asarray(ours.reward), np.asarray(theirs.reward))
-    with pytest.raises(ValueError, match="unknown warp_graph 'fast'; valid: warp, jax, none"):
+    with pytest.raises(ValueError, match="unknown warp_graph 'fast'; valid: warp, warp_staged, warp_staged_ex, jax, none"):
         make_env("jaco", impl="warp", worlds=BATCH, warp_graph="fast")
-    with pytest.raises(ValueError, match="needs a GPU"):
-        make_env("jaco", impl="warp", worlds=BATCH, warp_graph="warp")
+    for mode in ("warp", "warp_staged", "warp_staged_ex"):
+        with pytest.raises(ValueError, match=f"warp_graph '{mode}' captures CUDA graphs: it needs a GPU"):
+            make_env("jaco", impl="warp", worlds=BATCH, warp_graph=mode)
     with pytest.raises(ValueError, match="the jax impl takes none"):
         make_env("jaco", warp_graph="jax")
 

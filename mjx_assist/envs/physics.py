@@ -21,9 +21,12 @@ from mujoco.mjx._src import support
 
 IMPLS = ("jax", "warp")
 # How MJX's FFI call launches MuJoCo Warp's kernels (warp.JaxCallableGraphMode): "warp" captures them as a CUDA
-# graph of Warp's own and replays it (MJX's default on a GPU; CUDA only), "jax" lets XLA capture them into its
-# own command buffers (MJX's default on a CPU), "none" launches them one by one.
-WARP_GRAPHS = ("warp", "jax", "none")
+# graph of Warp's own and replays it for buffer addresses it has captured before (MJX's default on a GPU), the
+# two "warp_staged" modes capture one graph per call on staging buffers and copy JAX's buffers in and out (inside
+# the graph, or around it: "_ex"), "jax" lets XLA capture them into its own command buffers (MJX's default on a
+# CPU), "none" launches them one by one. The three "warp" modes are CUDA only.
+WARP_GRAPHS = ("warp", "warp_staged", "warp_staged_ex", "jax", "none")
+WARP_CUDA_GRAPHS = ("warp", "warp_staged", "warp_staged_ex")
 
 # The most contacts MuJoCo Warp's primitive colliders return per geom pair (collision_primitive_core.py: the
 # length of each function's distance vector); keys are sorted mjtGeom pairs.
@@ -55,8 +58,8 @@ def make_physics(impl: str, mj_models: dict, worlds: int | None = None, warp_gra
         raise ValueError(f"impl 'warp' needs worlds, the most envs stepped together, an integer >= 1; got {worlds!r}")
     if warp_graph is not None and warp_graph not in WARP_GRAPHS:
         raise ValueError(f"unknown warp_graph {warp_graph!r}; valid: {', '.join(WARP_GRAPHS)}")
-    if warp_graph == "warp" and jax.default_backend() != "gpu":
-        raise ValueError("warp_graph 'warp' captures CUDA graphs: it needs a GPU (here: 'jax' or 'none')")
+    if warp_graph in WARP_CUDA_GRAPHS and jax.default_backend() != "gpu":
+        raise ValueError(f"warp_graph {warp_graph!r} captures CUDA graphs: it needs a GPU (here: 'jax' or 'none')")
     return WarpPhysics(mj_models, worlds, warp_graph, deterministic)
 
 

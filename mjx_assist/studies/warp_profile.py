@@ -47,7 +47,7 @@ from mujoco.mjx.third_party.mujoco_warp._src import warp_util
 
 from mjx_assist.envs import ROBOTS, make_env
 from mjx_assist.envs.control import SUBSTEPS
-from mjx_assist.envs.physics import WARP_GRAPHS
+from mjx_assist.envs.physics import WARP_CUDA_GRAPHS, WARP_GRAPHS
 from mjx_assist.studies.bench import make_rollout
 from mjx_assist.studies.jsonl import emit
 from mjx_assist.studies.trace_summary import device_events
@@ -252,8 +252,9 @@ def main(argv=None):
         p.error(f"--batch and --repeats must be at least 1, --substeps at least {SUBSTEPS} (one env step)")
     if args.trace and jax.default_backend() != "gpu":
         p.error("--trace needs a GPU (MuJoCo Warp's event trace times CUDA events)")
-    if "warp" in args.warp_graph and jax.default_backend() != "gpu":
-        p.error("--warp-graph warp needs a GPU (Warp captures CUDA graphs); here: default, jax or none")
+    cuda_only = sorted(set(args.warp_graph) & set(WARP_CUDA_GRAPHS))
+    if cuda_only and jax.default_backend() != "gpu":
+        p.error(f"--warp-graph {' '.join(cuda_only)} needs a GPU (Warp captures CUDA graphs); here: default, jax or none")
     for robot in args.robot:
         for batch in args.batch:
             for graph in args.warp_graph:
