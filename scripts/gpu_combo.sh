@@ -113,12 +113,16 @@ profiles() {
 }
 # profiles' parts compiled all at once, each in its own process, into one persistent cache (as speed_cached),
 # then profiled one at a time with nothing else on the GPU
-profiles_cached() {
+# the arms' programs into the persistent cache: each arm's profile run once in the background, side by side
+profiles_warm() {
   export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
   local part
   for part; do
     ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part TRACE=/tmp/warmtrace XLA_PYTHON_CLIENT_MEM_FRACTION=0.1 profiles $part ) &
   done
+}
+profiles_cached() {
+  profiles_warm "$@"
   wait  # and whatever else the caller started beside the compiles
   log "profiles_cached: compiled $*"
   profiles "$@"
@@ -220,14 +224,14 @@ if [ "${JOB:-}" = next ]; then
   exit 0
 fi
 # JOB=next6: what decides MuJoCo Warp as the default and TD3's wall time, after next5 found that a seed does not
-# repeat on Warp and that the TD3 update loop waits on the host as long as it computes:
+# repeat on Warp and that the TD3 update loop waits on the host as long as it computes, most decisive first:
 # (A) studies/repeat.py on Warp with Warp's run-to-run deterministic kernels (env.warp_deterministic) and
-#     without (with the divergence by step, MJX-JAX beside it), two processes run while (B) compiles;
-# (B) wide64's epochs profiled alone: on JAX; on Warp with and without the deterministic kernels; with the update
-#     scan unrolled 4 steps per iteration (td3.update_unroll) on both backends (~6 min);
+#     without (with the divergence by step, MJX-JAX beside it), two processes run while (B)'s arms compile;
 # (C) the env on Warp with and without them, 8 192 and 32 768 envs, one process each (~3 min);
 # (D) warp_profile at 32 768 envs, counting the graphs Warp captures per substep (the idle's suspect), with MJX's
 #     graph mode and with the two staged ones (one graph per call, JAX's buffers copied in and out) (~4 min);
+# (B) wide64's epochs profiled alone, with the update scan unrolled 4 steps per iteration (td3.update_unroll) and
+#     without, on both backends (~4 min);
 # (E) PPO-LPPO-adv's training speed on Warp with and without the deterministic kernels (~2 min), then
 #     warp_profile with them (~2 min);
 # (F) the precision study that next5 lost (~3 min);
@@ -239,7 +243,10 @@ if [ "${JOB:-}" = next6 ]; then
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp --warp-deterministic > $R/repeat_det.log 2>&1
     log "repeat warp deterministic rc=$?" ) &
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp jax > $R/repeat.log 2>&1; log "repeat warp jax rc=$?" ) &
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles_cached wide64 wide64warp wide64warpdet wide64u4 wide64warpu4
+  ARMS6="wide64 wide64u4 wide64warp wide64warpu4"
+  profiles_warm $ARMS6
+  wait
+  log "next6: repeats done, compiled $ARMS6"
   BE="python -m mjx_assist.studies.bench --robot jaco --batch 8192 32768 --steps 50 --repeats 2 --impl warp"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BE --out $R/bench_det.jsonl > $R/bench_warp.log 2>&1; log "bench warp rc=$?"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $BE --warp-deterministic --out $R/bench_det.jsonl > $R/bench_warp_det.log 2>&1
@@ -247,6 +254,7 @@ if [ "${JOB:-}" = next6 ]; then
   WP="python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 --out $R/warp_profile.jsonl"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-graph default warp_staged warp_staged_ex > $R/warp_profile.log 2>&1
   log "warp_profile rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles $ARMS6
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 speed ppowarp ppowarpdet
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-deterministic > $R/warp_profile_det.log 2>&1
   log "warp_profile deterministic rc=$?"
