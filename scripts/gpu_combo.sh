@@ -236,7 +236,7 @@ fi
 #     warp_profile with them (~2 min);
 # (F) the precision study that next5 lost (~3 min);
 # (G) wide64 trained on Warp with the deterministic kernels (3 seeds x 2 M) and evaluated (~4 min).
-# A short lease loses (G), (F), then (E).
+# A short lease loses (G), (F), then (E); SHORT=1 (a lease of under 10 minutes) also leaves (B) out.
 if [ "${JOB:-}" = next6 ]; then
   warp_studies_setup
   RP="python -m mjx_assist.studies.repeat --robot jaco --batch 8192 --steps 50 --out $R/repeat.jsonl"
@@ -244,7 +244,7 @@ if [ "${JOB:-}" = next6 ]; then
     log "repeat warp deterministic rc=$?" ) &
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.15 $RP --impl warp jax > $R/repeat.log 2>&1; log "repeat warp jax rc=$?" ) &
   ARMS6="wide64 wide64u4 wide64warp wide64warpu4"
-  profiles_warm $ARMS6
+  [ -n "${SHORT:-}" ] || profiles_warm $ARMS6
   wait
   log "next6: repeats done, compiled $ARMS6"
   BE="python -m mjx_assist.studies.bench --robot jaco --batch 8192 32768 --steps 50 --repeats 2 --impl warp"
@@ -254,7 +254,7 @@ if [ "${JOB:-}" = next6 ]; then
   WP="python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 --out $R/warp_profile.jsonl"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-graph default warp_staged warp_staged_ex > $R/warp_profile.log 2>&1
   log "warp_profile rc=$?"
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles $ARMS6
+  [ -n "${SHORT:-}" ] || XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 profiles $ARMS6
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 speed ppowarp ppowarpdet
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 $WP --warp-deterministic > $R/warp_profile_det.log 2>&1
   log "warp_profile deterministic rc=$?"
