@@ -20,7 +20,7 @@ from mjx_assist.agents.methods import METHODS
 from mjx_assist.agents.networks import INITS
 from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
-from mjx_assist.envs.physics import IMPLS
+from mjx_assist.envs.physics import IMPLS, WARP_GRAPHS
 from mjx_assist.training.checkpoint import read_config
 from mjx_assist.training.run_log import ProgressBar
 
@@ -44,6 +44,8 @@ def parse(argv=None):
     p.add_argument("--warp-deterministic", action="store_true",
                    help="with --impl warp: MuJoCo Warp's kernels in Warp's run-to-run deterministic mode "
                    "(a seed repeats)")
+    p.add_argument("--warp-graph", default="", help="with --impl warp: how MJX launches MuJoCo Warp's kernels, one of "
+                   f"{', '.join(WARP_GRAPHS)} (default: MJX's choice; docs/benchmarks.md times them)")
     p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")
     p.add_argument("--pi-out-scale", type=float, help="factor on the policy output layer's initial weights; "
                    "default 0.01")
@@ -128,8 +130,11 @@ def parse(argv=None):
             run["stagger_starts"] = args.starts == "staggered"
         if args.warp_deterministic and args.impl != "warp":
             p.error("--warp-deterministic is MuJoCo Warp's setting: it needs --impl warp")
+        if args.warp_graph and args.impl != "warp":
+            p.error("--warp-graph is MuJoCo Warp's setting: it needs --impl warp")
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles, impl=args.impl,
-                        matmul_precision=args.physics_precision, warp_deterministic=args.warp_deterministic)
+                        matmul_precision=args.physics_precision, warp_deterministic=args.warp_deterministic,
+                        warp_graph=args.warp_graph)
         ppo = {"init": args.init, **({} if args.pi_out_scale is None else {"pi_out_scale": args.pi_out_scale})}
         cfg = TrainConfig.preset(args.preset, method=args.method, env=env, ppo=PPOConfig(**ppo), **run)
         td3 = {k: v for k in TD3_FLAGS if (v := getattr(args, k)) is not None}

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from mjx_assist.agents.networks import INITS
 from mjx_assist.envs.feeding import EPISODE_STEPS, HUMAN_MODES, PHYSICS_PRECISIONS, ROBOT_ANGLES
-from mjx_assist.envs.physics import IMPLS
+from mjx_assist.envs.physics import IMPLS, WARP_GRAPHS
 from mjx_assist.envs.robots import ROBOTS
 
 PRESETS = ("fast", "paper")
@@ -40,6 +40,9 @@ class EnvConfig:
     """Under impl "warp": compile MuJoCo Warp's kernels in Warp's run-to-run deterministic mode, so that a seed
     repeats on a GPU (Warp's default atomics make two runs part from the first step: docs/benchmarks.md). Warp's
     setting is one per process (envs/physics.py set_warp_determinism). MJX-JAX repeats either way and ignores it."""
+    warp_graph: str = ""
+    """Under impl "warp": how MJX's calls launch MuJoCo Warp's kernels (envs/physics.py WARP_GRAPHS; "" is MJX's
+    choice: "warp" on a GPU). It changes the launches, not what they compute. MJX-JAX ignores it."""
 
 
 @dataclass(frozen=True)
@@ -243,6 +246,8 @@ class TrainConfig:
         _choice("env.human", self.env.human, HUMAN_MODES)
         _choice("env.robot_angles", self.env.robot_angles, ROBOT_ANGLES)
         _choice("env.impl", self.env.impl, IMPLS)
+        _check(self.env.warp_graph in ("", *WARP_GRAPHS),
+               f"env.warp_graph must be '' (MJX's choice) or one of {', '.join(WARP_GRAPHS)}, got {self.env.warp_graph!r}")
         _check(self.env.matmul_precision in PHYSICS_PRECISIONS,
                f"env.matmul_precision must be '' or 'float32', got {self.env.matmul_precision!r}")
         _choice("ppo.init", self.ppo.init, INITS)

@@ -4,6 +4,7 @@ states the tolerances measured here."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import pathlib
 import sys
@@ -403,7 +404,7 @@ def test_repeat_study_compares_two_runs_bit_for_bit(capfd):
         repeat.main(["--impl", "mujoco"])
 
 
-def test_warp_graph_modes_launch_the_same_kernels(pair):
+def test_warp_graph_modes_launch_the_same_kernels(pair, tmp_path):
     """envs/physics.py WARP_GRAPHS: the env on MuJoCo Warp with its kernels launched one by one ("none") steps
     exactly as with MJX's default (on a CPU, "jax": XLA runs them); a bad mode, the CUDA-only "warp" modes on a CPU,
     and a mode for the jax impl are one-line errors."""
@@ -423,6 +424,27 @@ def test_warp_graph_modes_launch_the_same_kernels(pair):
             make_env("jaco", impl="warp", worlds=BATCH, warp_graph=mode)
     with pytest.raises(ValueError, match="the jax impl takes none"):
         make_env("jaco", warp_graph="jax")
+    # env.warp_graph: train.py's flag reaches the config and the env; MJX-JAX drops it; a config from before the
+    # field reads as MJX's choice; a mode that is not one, or a CUDA-only one on a CPU, stops train() before it
+    # writes anything
+    from cli_scripts import script
+
+    from mjx_assist.envs import env_for
+    from mjx_assist.training import train
+
+    cfg = script("train").parse(["--impl", "warp", "--warp-graph", "none", "--run-dir", str(tmp_path / "r")])[0]
+    assert cfg.env.warp_graph == "none" and TrainConfig.from_json(cfg.to_json()).env.warp_graph == "none"
+    assert env_for(cfg.env, worlds=BATCH).physics.graph == "none"
+    assert env_for(dataclasses.replace(cfg.env, impl="jax")).impl == "jax"
+    old = json.loads(cfg.to_json())
+    del old["env"]["warp_graph"]
+    assert TrainConfig.from_json(json.dumps(old)).env.warp_graph == ""
+    with pytest.raises(ValueError, match="env.warp_graph must be '' .MJX's choice. or one of warp, warp_staged"):
+        dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, warp_graph="fast"))
+    staged = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, warp_graph="warp_staged"))
+    with pytest.raises(ValueError, match="warp_graph 'warp_staged' captures CUDA graphs: it needs a GPU"):
+        train(staged)
+    assert not (tmp_path / "r").exists()
 
 
 _DETERMINISTIC_RUN = """

@@ -42,11 +42,12 @@ def make_env(name: str, human: str | None = None, **kwargs) -> FeedingEnv:
 
 def env_for(cfg, worlds: int | None = None) -> FeedingEnv:
     """The feeding env an EnvConfig describes (robot, person mode, angle form, backend, precision, Warp's
-    determinism: a run trained on Warp and played on MJX-JAX drops it); `worlds`: under
+    determinism and graph mode: a run trained on Warp and played on MJX-JAX drops them); `worlds`: under
     MuJoCo Warp the most envs stepped together (TrainConfig.env_worlds for a run's own batch)."""
     return make_env(cfg.robot, human=cfg.human, robot_angles=cfg.robot_angles, impl=cfg.impl, worlds=worlds,
                     matmul_precision=cfg.matmul_precision,
-                    warp_deterministic=cfg.impl == "warp" and cfg.warp_deterministic)
+                    warp_deterministic=cfg.impl == "warp" and cfg.warp_deterministic,
+                    warp_graph=(cfg.warp_graph or None) if cfg.impl == "warp" else None)
 
 
 __all__ = [

@@ -38,6 +38,7 @@ import jax.numpy as jnp
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import IMPLS, ROBOTS
+from mjx_assist.envs.physics import WARP_GRAPHS
 from mjx_assist.studies.trace_summary import summarize
 from mjx_assist.training import make_trainer
 
@@ -45,10 +46,10 @@ STARTS = ("staggered", "lockstep")
 
 
 def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1, td3=None,
-            env=None, warp_deterministic=False):
+            env=None, warp_deterministic=False, warp_graph=""):
     """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
-    `env`: another env than the robot's (the tests' probe task); `warp_deterministic`: env.warp_deterministic
-    for the Warp runs."""
+    `env`: another env than the robot's (the tests' probe task); `warp_deterministic`, `warp_graph`:
+    env.warp_deterministic and env.warp_graph for the Warp runs."""
     run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds}
     if num_envs:
         run["num_envs"] = num_envs
@@ -57,7 +58,9 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     if steps_per_env:
         run["steps_per_env"] = steps_per_env
     extra = {"td3": td3} if td3 and METHODS[method].off_policy else {}
-    env_cfg = EnvConfig(robot=robot, impl=impl, warp_deterministic=impl == "warp" and warp_deterministic)
+    warp = impl == "warp"
+    env_cfg = EnvConfig(robot=robot, impl=impl, warp_deterministic=warp and warp_deterministic,
+                        warp_graph=warp_graph if warp else "")
     cfg = TrainConfig.preset(preset, method=method, env=env_cfg, **run, **extra)
     trainer = make_trainer(cfg, env)
     carry = trainer.init(cfg.run.seed)
@@ -129,6 +132,8 @@ def main(argv=None):
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
                    "(Warp's run-to-run deterministic kernels)")
+    p.add_argument("--warp-graph", default="", choices=("", *WARP_GRAPHS), help="the Warp runs with env.warp_graph "
+                   "(how MJX launches Warp's kernels); default MJX's choice")
     p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
@@ -151,7 +156,8 @@ def main(argv=None):
     for impl, method, n, starts in jobs:
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
                                                   starts, impl, args.num_seeds, td3,
-                                                  warp_deterministic=args.warp_deterministic)
+                                                  warp_deterministic=args.warp_deterministic,
+                                                  warp_graph=args.warp_graph)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None
@@ -173,6 +179,7 @@ def main(argv=None):
                                     "updates_per_epoch": cfg.updates_per_epoch if METHODS[method].off_policy else None,
                                     "backend": jax.default_backend(), "profile": prof,
                                     "warp_deterministic": cfg.env.warp_deterministic,
+                                    "warp_graph": cfg.env.warp_graph,
                                     "xla_flags": os.environ.get("XLA_FLAGS", ""),
                                     "matmul_precision": jax.config.jax_default_matmul_precision,
                                     "td3_matmul_precision": cfg.td3.matmul_precision
