@@ -22,10 +22,11 @@ CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the
 layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp jax none` repeats the
 layers with each way of launching Warp's kernels from JAX (envs/physics.py WARP_GRAPHS; "default" is MJX's
 choice: "warp" on a GPU). In the JAX layers each row also counts the CUDA graphs Warp captured during the timed
-calls, per substep (`warp_captures_per_substep`), and the graphs MJX's Warp calls hold afterwards: in the "warp"
-mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call site,
-warp/_src/jax/ffi.py), and each new capture runs MuJoCo Warp's Python launch code on the host while the GPU
-waits. Prints one JSON line per layer, batch and graph mode; `--out` appends them.
+calls, per substep (`warp_captures_per_substep`), and the graphs MJX's Warp calls hold afterwards in the "warp"
+mode's caches (`warp_graphs_cached`; the staged modes keep their one graph per call site elsewhere): in the
+"warp" mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call
+site, warp/_src/jax/ffi.py), and each new capture runs MuJoCo Warp's Python launch code on the host while the
+GPU waits; the staged modes capture once per call site and copy JAX's buffers through staging arrays. Prints one JSON line per layer, batch and graph mode; `--out` appends them.
 """
 
 from __future__ import annotations
@@ -173,7 +174,7 @@ def counting_captures():
 
 
 def cached_graphs() -> int:
-    """The CUDA graphs all of MJX's Warp calls hold captured now."""
+    """The CUDA graphs all of MJX's Warp calls hold captured now in the "warp" mode's caches."""
     from mujoco.mjx.warp import ffi
 
     return sum(c.graph_cache_size for c in ffi._JAX_CALLABLE_VARIADIC_TUPLE_REGISTRY.values())
