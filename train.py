@@ -128,10 +128,9 @@ def parse(argv=None):
             if args.starts not in STARTS:
                 p.error(f"unknown starts {args.starts!r}; valid: {', '.join(STARTS)}")
             run["stagger_starts"] = args.starts == "staggered"
-        if args.warp_deterministic and args.impl != "warp":
-            p.error("--warp-deterministic is MuJoCo Warp's setting: it needs --impl warp")
-        if args.warp_graph and args.impl != "warp":
-            p.error("--warp-graph is MuJoCo Warp's setting: it needs --impl warp")
+        for flag in ("warp_deterministic", "warp_graph"):
+            if getattr(args, flag) and args.impl != "warp":
+                p.error(f"--{flag.replace('_', '-')} is MuJoCo Warp's setting: it needs --impl warp")
         env = EnvConfig(robot=args.robot, robot_angles=args.robot_angles, impl=args.impl,
                         matmul_precision=args.physics_precision, warp_deterministic=args.warp_deterministic,
                         warp_graph=args.warp_graph)

@@ -246,8 +246,8 @@ class TrainConfig:
         _choice("env.human", self.env.human, HUMAN_MODES)
         _choice("env.robot_angles", self.env.robot_angles, ROBOT_ANGLES)
         _choice("env.impl", self.env.impl, IMPLS)
-        _check(self.env.warp_graph in ("", *WARP_GRAPHS),
-               f"env.warp_graph must be '' (MJX's choice) or one of {', '.join(WARP_GRAPHS)}, got {self.env.warp_graph!r}")
+        _check(self.env.warp_graph in ("", *WARP_GRAPHS), f"env.warp_graph must be '' (MJX's choice) or one of "
+               f"{', '.join(WARP_GRAPHS)}, got {self.env.warp_graph!r}")
         _check(self.env.matmul_precision in PHYSICS_PRECISIONS,
                f"env.matmul_precision must be '' or 'float32', got {self.env.matmul_precision!r}")
         _choice("ppo.init", self.ppo.init, INITS)

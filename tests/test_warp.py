@@ -417,7 +417,8 @@ def test_warp_graph_modes_launch_the_same_kernels(pair, tmp_path):
     theirs = default.step(default.reset(keys), action)
     np.testing.assert_array_equal(np.asarray(ours.data.qpos), np.asarray(theirs.data.qpos))
     np.testing.assert_array_equal(np.asarray(ours.reward), np.asarray(theirs.reward))
-    with pytest.raises(ValueError, match="unknown warp_graph 'fast'; valid: warp, warp_staged, warp_staged_ex, jax, none"):
+    with pytest.raises(ValueError,
+                       match="unknown warp_graph 'fast'; valid: warp, warp_staged, warp_staged_ex, jax, none"):
         make_env("jaco", impl="warp", worlds=BATCH, warp_graph="fast")
     for mode in ("warp", "warp_staged", "warp_staged_ex"):
         with pytest.raises(ValueError, match=f"warp_graph '{mode}' captures CUDA graphs: it needs a GPU"):

@@ -19,14 +19,15 @@ of contacts and constraint rows stay equal: the same work. On a GPU, `--trace` a
 MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision, constraint,
 solver, ...). `--device-trace DIR` records one timed call of each layer with `jax.profiler` (on a GPU its
 CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time: whether
-layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp jax none` repeats the
+layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp warp_staged ...` repeats the
 layers with each way of launching Warp's kernels from JAX (envs/physics.py WARP_GRAPHS; "default" is MJX's
 choice: "warp" on a GPU). In the JAX layers each row also counts the CUDA graphs Warp captured during the timed
 calls, per substep (`warp_captures_per_substep`), and the graphs MJX's Warp calls hold afterwards in the "warp"
 mode's caches (`warp_graphs_cached`; the staged modes keep their one graph per call site elsewhere): in the
 "warp" mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call
 site, warp/_src/jax/ffi.py), and each new capture runs MuJoCo Warp's Python launch code on the host while the
-GPU waits; the staged modes capture once per call site and copy JAX's buffers through staging arrays. Prints one JSON line per layer, batch and graph mode; `--out` appends them.
+GPU waits; the staged modes capture once per call site and copy JAX's buffers through staging arrays. Prints
+one JSON line per layer, batch and graph mode; `--out` appends them.
 """
 
 from __future__ import annotations
@@ -255,7 +256,8 @@ def main(argv=None):
         p.error("--trace needs a GPU (MuJoCo Warp's event trace times CUDA events)")
     cuda_only = sorted(set(args.warp_graph) & set(WARP_CUDA_GRAPHS))
     if cuda_only and jax.default_backend() != "gpu":
-        p.error(f"--warp-graph {' '.join(cuda_only)} needs a GPU (Warp captures CUDA graphs); here: default, jax or none")
+        p.error(f"--warp-graph {' '.join(cuda_only)} needs a GPU (Warp captures CUDA graphs); "
+                "here: default, jax or none")
     for robot in args.robot:
         for batch in args.batch:
             for graph in args.warp_graph:
