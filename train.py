@@ -42,8 +42,8 @@ def parse(argv=None):
     p.add_argument("--physics-precision", default="", choices=("", "float32"),
                    help="float32: the env's dot products in full float32 (on a GPU JAX's default may run them in TF32)")
     p.add_argument("--warp-deterministic", action="store_true",
-                   help="with --impl warp: MuJoCo Warp's kernels in Warp's run-to-run deterministic mode "
-                   "(a seed repeats)")
+                   help="with --impl warp: MuJoCo Warp's kernels in Warp's run-to-run deterministic mode; on a GPU "
+                   "(warp-lang 1.18) it gives non-finite states and does not repeat a seed (docs/benchmarks.md)")
     p.add_argument("--warp-graph", default="", help="with --impl warp: how MJX launches MuJoCo Warp's kernels, one of "
                    f"{', '.join(WARP_GRAPHS)} (default: MJX's choice; docs/benchmarks.md times them)")
     p.add_argument("--init", default="spinning_up", help=f"network initialisation: {', '.join(INITS)}")

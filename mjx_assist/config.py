@@ -37,9 +37,11 @@ class EnvConfig:
     H100 runs them in TF32 (a 10-bit mantissa; docs/benchmarks.md: it moves single envs' trajectories within a
     step); "float32" computes them in full float32, the physics the CPU parity suite checks."""
     warp_deterministic: bool = False
-    """Under impl "warp": compile MuJoCo Warp's kernels in Warp's run-to-run deterministic mode, so that a seed
-    repeats on a GPU (Warp's default atomics make two runs part from the first step: docs/benchmarks.md). Warp's
-    setting is one per process (envs/physics.py set_warp_determinism). MJX-JAX repeats either way and ignores it."""
+    """Under impl "warp": compile MuJoCo Warp's kernels in Warp's run-to-run deterministic mode, meant to make a
+    seed repeat on a GPU (Warp's default atomics make two runs part from the first step). Measured on a GPU with
+    warp-lang 1.18 it does not: some envs' states become non-finite, and it is 6.6x slower (docs/benchmarks.md).
+    Kept for later Warp releases. One setting per process (envs/physics.py set_warp_determinism). MJX-JAX
+    repeats either way and ignores it."""
     warp_graph: str = ""
     """Under impl "warp": how MJX's calls launch MuJoCo Warp's kernels (envs/physics.py WARP_GRAPHS; "" is MJX's
     choice: "warp" on a GPU). It changes the launches, not what they compute. MJX-JAX ignores it."""
