@@ -54,6 +54,12 @@ speed() {
         > $R/bench_train_wide64.log 2>&1 ;;
       wide128) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 \
         > $R/bench_train_wide128.log 2>&1 ;;
+      # wide64's 64 draws per transition in half and a quarter of its updates at 2x and 4x the batch, the
+      # targets as fast per epoch (gpu_td3_ab.sh's wide64b8k and wide64b16k): an update costs less than its batch
+      wide64b8k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 8192 --update-ratio 0.0078125 \
+        --polyak 0.99 > $R/bench_train_wide64b8k.log 2>&1 ;;
+      wide64b16k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \
+        --polyak 0.98 > $R/bench_train_wide64b16k.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
       # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
       ppowarp) $B --method ppo-lppo-adv --impl warp > $R/bench_train_ppowarp.log 2>&1 ;;
@@ -221,6 +227,32 @@ if [ "${JOB:-}" = next ]; then
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed_cached td3ppo wide wide64 wide128 )
   NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  exit 0
+fi
+# JOB=next7: what issues 22 and 23 still lack after next6 (which found Warp's deterministic kernels unusable and the
+# update scan's unroll without effect), most decisive first:
+# (A) issue 22's 300k target: Jaco's faithful scene on Warp past 32 768 envs (65 536, 131 072; Warp's lead grew
+#     with the batch up to there), 32 768 again as the same-card baseline, and MJX-JAX at 65 536 (~3 min);
+# (B) issue 23: the training speed of wide64 at 2x and 4x the batch in 1/2 and 1/4 of the updates (the same draws
+#     per transition) beside wide64 and PPO-LPPO-adv on the same card, compiled at once, timed alone (~4 min);
+# (C) those two arms trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~4 min);
+# (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
+#     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
+# A short lease loses (D), then (C).
+if [ "${JOB:-}" = next7 ]; then
+  warp_studies_setup
+  BE="python -m mjx_assist.studies.bench --robot jaco --steps 25 --repeats 2 --out $R/bench_big.jsonl"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $BE --impl warp --batch 32768 65536 131072 > $R/bench_big_warp.log 2>&1
+  log "bench warp big rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $BE --impl jax --batch 65536 > $R/bench_big_jax.log 2>&1
+  log "bench jax big rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k
+  unset JAX_COMPILATION_CACHE_DIR
+  rm -f $R/TRAINED
+  ( cd $ROOT && ARMS="wide64b8k wide64b16k" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  rm -f $R/TRAINED
+  ( cd $ROOT && ARMS=ltd3info AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  touch $R/DONE
   exit 0
 fi
 # JOB=next6: what decides MuJoCo Warp as the default and TD3's wall time, after next5 found that a seed does not
