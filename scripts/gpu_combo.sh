@@ -233,6 +233,10 @@ fi
 # update scan's unroll without effect), most decisive first:
 # (A) issue 22's 300k target: Jaco's faithful scene on Warp past 32 768 envs (65 536, 131 072; Warp's lead grew
 #     with the batch up to there), 32 768 again as the same-card baseline, and MJX-JAX at 65 536 (~3 min);
+#     then why Warp's deterministic kernels went non-finite: Warp checks their per-thread record buffers for
+#     overflow only outside a CUDA graph capture, and MJX runs MuJoCo Warp captured. warp_profile at 8 192 envs
+#     steps Warp uncaptured first, and its JAX layers here launch kernel by kernel ("none"), so an overflow
+#     is raised there, naming its kernel (~1 min);
 # (B) issue 23: the training speed of wide64 at 2x and 4x the batch in 1/2 and 1/4 of the updates (the same draws
 #     per transition) beside wide64 and PPO-LPPO-adv on the same card, compiled at once, timed alone (~4 min);
 # (C) those two arms trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~4 min);
@@ -246,6 +250,9 @@ if [ "${JOB:-}" = next7 ]; then
   log "bench warp big rc=$?"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $BE --impl jax --batch 65536 > $R/bench_big_jax.log 2>&1
   log "bench jax big rc=$?"
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 python -m mjx_assist.studies.warp_profile --robot jaco --batch 8192 \
+    --warp-deterministic --warp-graph none --out $R/warp_profile_det_none.jsonl > $R/warp_profile_det_none.log 2>&1
+  log "warp_profile deterministic none rc=$?"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k
   unset JAX_COMPILATION_CACHE_DIR
   rm -f $R/TRAINED

@@ -682,8 +682,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
-                         "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "ltd3", "ltd3info", "ltd3adv",
-                         "ppowarp"}
+                         "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k", "ltd3",
+                         "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -706,6 +706,18 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
         assert getattr(v.td3, field) == value and dataclasses.replace(v, run=cfgs["wide64"].run) == dataclasses.replace(
             cfgs["wide64"], td3=v.td3)
         assert dataclasses.replace(v.td3, **{field: getattr(cfgs["wide64"].td3, field)}) == cfgs["wide64"].td3
+    # wide64's draws per transition in 1/2 and 1/4 of its updates at 2x and 4x the batch, the targets moving as
+    # far per epoch (τ per actor step times actor steps) and nothing else changed
+    w64 = cfgs["wide64"]
+    for name, batch in (("wide64b8k", 8192), ("wide64b16k", 16384)):
+        b = cfgs[name]
+        assert b.td3.batch_size == batch and b.td3.batch_size * b.updates_per_epoch == 64 * b.steps_per_epoch
+        assert b.updates_per_epoch * batch == w64.updates_per_epoch * w64.td3.batch_size
+        moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (b, w64)]
+        assert abs(moved[0] - moved[1]) < 1e-9 * moved[1]
+        same_td3 = dataclasses.replace(b.td3, batch_size=4096, update_ratio=w64.td3.update_ratio, polyak=w64.td3.polyak)
+        assert same_td3 == w64.td3
+        assert dataclasses.replace(b, td3=w64.td3, run=dataclasses.replace(b.run, run_dir=w64.run.run_dir)) == w64
     w64warp = cfgs["wide64warp"]
     assert w64warp.env.impl == "warp" and dataclasses.replace(w64warp, env=cfgs["wide64"].env,
                                                               run=cfgs["wide64"].run) == cfgs["wide64"]
@@ -724,7 +736,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
-                     "wide64warp": [], "wide64warpdet": [], "ltd3info": [], "ppowarp": []}
+                     "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [], "ltd3info": [],
+                     "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])

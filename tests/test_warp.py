@@ -468,8 +468,9 @@ print(json.dumps({{"modes": modes, "physics": env.physics.deterministic}}))
 
 def test_warp_deterministic_kernels_are_the_processs_and_step_as_the_default_on_cpu(pair, tmp_path):
     """env.warp_deterministic: in a fresh process (Warp's modules are the process's), every Warp module, MuJoCo
-    Warp's included, is compiled in Warp's RUN_TO_RUN mode, and on a CPU (kernels one thread at a time, whose
-    atomics are already ordered) the env steps exactly as with the default kernels. In this process, which
+    Warp's included, is compiled in Warp's RUN_TO_RUN mode, and on a CPU the env steps exactly as with the
+    default kernels (Warp takes its deterministic launch path on CUDA devices only, so the mode must leave a
+    CPU run alone; what it does on a GPU is measured in docs/benchmarks.md). In this process, which
     has default Warp envs, a deterministic one is a one-line error; the jax impl takes none, and an EnvConfig
     played on MJX-JAX drops it."""
     import subprocess
