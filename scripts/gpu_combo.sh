@@ -55,7 +55,8 @@ speed() {
       wide128) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 \
         > $R/bench_train_wide128.log 2>&1 ;;
       # wide64's 64 draws per transition in half and a quarter of its updates at 2x and 4x the batch, the
-      # targets as fast per epoch (gpu_td3_ab.sh's wide64b8k and wide64b16k): an update costs less than its batch
+      # targets as fast per epoch (gpu_td3_ab.sh's wide64b8k and wide64b16k): does an update's cost grow slower
+      # than its batch?
       wide64b8k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 8192 --update-ratio 0.0078125 \
         --polyak 0.99 > $R/bench_train_wide64b8k.log 2>&1 ;;
       wide64b16k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \

@@ -712,7 +712,6 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     for name, batch in (("wide64b8k", 8192), ("wide64b16k", 16384)):
         b = cfgs[name]
         assert b.td3.batch_size == batch and b.td3.batch_size * b.updates_per_epoch == 64 * b.steps_per_epoch
-        assert b.updates_per_epoch * batch == w64.updates_per_epoch * w64.td3.batch_size
         moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (b, w64)]
         assert abs(moved[0] - moved[1]) < 1e-9 * moved[1]
         same_td3 = dataclasses.replace(b.td3, batch_size=4096, update_ratio=w64.td3.update_ratio, polyak=w64.td3.polyak)
