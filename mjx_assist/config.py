@@ -182,6 +182,11 @@ class TD3Config:
     waits for the host to read the loop's predicate back and launch the next (docs/benchmarks.md: about as much
     idle as the updates' kernels take); unrolling (lax.scan's `unroll`) makes fewer, longer iterations of the
     same updates in the same order, equal to float rounding (XLA may fuse across the unrolled steps). 1: none."""
+    stacked_critics: bool = False
+    """The twin critics' parameters stacked on a leading axis, each layer of both one batched matrix product:
+    the same critics and updates (equal to float rounding, tests/test_td3.py), fewer kernels per update, for a GPU
+    where the updates wait on kernel launches (docs/benchmarks.md). Their independent initial values are drawn
+    differently, so a seed's run is not the unstacked one's. Full checkpoints keep the layout they were saved in."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;

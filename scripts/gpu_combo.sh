@@ -61,6 +61,11 @@ speed() {
         --polyak 0.99 > $R/bench_train_wide64b8k.log 2>&1 ;;
       wide64b16k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \
         --polyak 0.98 > $R/bench_train_wide64b16k.log 2>&1 ;;
+      # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): a quarter fewer kernels per update
+      wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
+      wide64b16kstack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
+        --update-ratio 0.00390625 --polyak 0.98 --stacked-critics > $R/bench_train_wide64b16kstack.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
       # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
       ppowarp) $B --method ppo-lppo-adv --impl warp > $R/bench_train_ppowarp.log 2>&1 ;;
@@ -239,7 +244,8 @@ fi
 #     steps Warp uncaptured first, and its JAX layers here launch kernel by kernel ("none"), so an overflow
 #     is raised there, naming its kernel (~1 min);
 # (B) issue 23: the training speed of wide64 at 2x and 4x the batch in 1/2 and 1/4 of the updates (the same draws
-#     per transition) beside wide64 and PPO-LPPO-adv on the same card, compiled at once, timed alone (~4 min);
+#     per transition) beside wide64 and PPO-LPPO-adv on the same card, and wide64 and wide64b16k with the twin
+#     critics stacked (td3.stacked_critics), compiled at once, timed alone (~5 min);
 # (C) those two arms trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~4 min);
 # (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
 #     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
@@ -254,7 +260,7 @@ if [ "${JOB:-}" = next7 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 python -m mjx_assist.studies.warp_profile --robot jaco --batch 8192 \
     --warp-deterministic --warp-graph none --out $R/warp_profile_det_none.jsonl > $R/warp_profile_det_none.log 2>&1
   log "warp_profile deterministic none rc=$?"
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k wide64stack wide64b16kstack
   unset JAX_COMPILATION_CACHE_DIR
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS="wide64b8k wide64b16k" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )

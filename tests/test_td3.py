@@ -360,6 +360,55 @@ def test_branchless_delay_makes_the_same_updates_without_the_branch(tmp_path):
     assert float(m["train/robot/pi_steps"][-1, 0]) == n // SMALL.policy_delay
 
 
+def stack_critics(q):
+    """Twin-critic parameters of the unstacked layout in the stacked one (critic i's at index i)."""
+    p = q["params"]
+    return {"params": {"critics": {f"{n}_0": jax.tree.map(lambda a, b: jnp.stack([a, b]), p[f"{n}_0"], p[f"{n}_1"])
+                                   for n in ("LatentEmbed", "ReluMLP") if f"{n}_0" in p}}}
+
+
+def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products(latent_dim=2):
+    """td3.stacked_critics: from the same parameters (moved into the stacked layout) the stacked twin critics give
+    the same Q values, and four updates (two with the actor's step, LTD3's information step among them) end with
+    the same parameters and targets; the critics' forward pass has half the matrix products, the whole update
+    (actor, targets and LTD3's step included) over a fifth fewer."""
+    cfg = dataclasses.replace(SMALL, info_every=2)
+    plain = TD3Learner(3, 2, cfg, latent_dim=latent_dim)
+    stacked = TD3Learner(3, 2, dataclasses.replace(cfg, stacked_critics=True), latent_dim=latent_dim)
+    a = plain.init(jax.random.PRNGKey(0))
+    own = stacked.init(jax.random.PRNGKey(0))
+    q1, q2 = stacked.q_net.apply(own.params["q"], *(batch_of(8, latent_dim=latent_dim)[k] for k in ("obs", "action", "z")))
+    assert float(jnp.abs(q1 - q2).min()) > 0  # its two critics start apart: independently drawn
+    move = lambda tree: {**tree, "q": stack_critics(tree["q"])}
+    b = dataclasses.replace(a, params=move(a.params), target=move(a.target),
+                            opt={**a.opt, "q": stacked.opt["q"].init(stack_critics(a.params["q"]))})
+    batch = batch_of(64, latent_dim=latent_dim)
+    for x, y in zip(plain.q_net.apply(a.params["q"], batch["obs"], batch["action"], batch["z"]),
+                    stacked.q_net.apply(b.params["q"], batch["obs"], batch["action"], batch["z"])):
+        np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-6)
+    for count in range(4):
+        batch, key = batch_of(64, latent_dim=latent_dim, seed=count), jax.random.PRNGKey(count)
+        a, ma = jax.jit(plain.update)(a, batch, batch, key, count)
+        b, mb = jax.jit(stacked.update)(b, batch, batch, key, count)
+        for k in ma:
+            np.testing.assert_allclose(ma[k], mb[k], rtol=1e-5, atol=1e-6, err_msg=k)
+    assert float(ma["pi_step"]) == 0 and (not latent_dim or float(ma["info_step"]) == 0)
+    for x, y in zip(jax.tree.leaves((move(a.params), move(a.target))), jax.tree.leaves((b.params, b.target))):
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+    batch = batch_of(64, latent_dim=latent_dim)
+
+    def dots(f, *args):
+        return jax.jit(f).lower(*args).as_text().count("stablehlo.dot_general")
+    critics = {n: dots(lrn.q_net.apply, s.params["q"], batch["obs"], batch["action"], batch["z"])
+               for n, lrn, s in (("plain", plain, a), ("stacked", stacked, b))}
+    assert critics["plain"] == 2 * critics["stacked"] > 0
+    updates = [dots(lrn.update, s, batch, batch, jax.random.PRNGKey(0), 0) for lrn, s in ((plain, a), (stacked, b))]
+    assert updates[1] < 0.8 * updates[0]
+    cli = script("train")
+    assert cli.parse(["--method", "td3-td3", "--stacked-critics", "--run-dir", "/tmp/x"])[0].td3.stacked_critics
+    assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.stacked_critics
+
+
 def test_bfloat16_compute_keeps_float32_parameters_and_close_losses():
     # mixed precision: the same float32 parameters from the same key, float32 outputs, bf16 activations
     f32 = TD3Learner(3, 2, dataclasses.replace(SMALL, hidden=(256, 256)), latent_dim=2)

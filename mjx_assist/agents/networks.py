@@ -151,8 +151,8 @@ class DeterministicActor(nn.Module):
         return self.limit * jnp.tanh(ReluMLP(self.hidden, self.action_dim, self.dtype)(x))
 
 
-class TwinCritic(nn.Module):
-    """(Q1, Q2)(s, a, z): two independent critics, each with its own latent embedding."""
+class Critic(nn.Module):
+    """Q(s, a, z) = MLP([s, embed(z), a])."""
 
     hidden: Sequence[int]
     embed_units: int
@@ -160,6 +160,28 @@ class TwinCritic(nn.Module):
 
     @nn.compact
     def __call__(self, obs, action, z):
+        x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
+        x = jnp.concatenate([x, action.astype(x.dtype)], axis=-1)
+        return ReluMLP(self.hidden, 1, self.dtype)(x)[..., 0]
+
+
+class TwinCritic(nn.Module):
+    """(Q1, Q2)(s, a, z): two independent critics, each with its own latent embedding. `stacked`: the two as one
+    critic over parameters stacked on a leading axis of 2 (independently initialised), so that each layer of
+    both is one batched matrix product: half the critics' kernels, the same function of their parameters."""
+
+    hidden: Sequence[int]
+    embed_units: int
+    dtype: Any = None
+    stacked: bool = False
+
+    @nn.compact
+    def __call__(self, obs, action, z):
+        if self.stacked:
+            both = nn.vmap(Critic, variable_axes={"params": 0}, split_rngs={"params": True}, in_axes=None,
+                           out_axes=0, axis_size=2)(self.hidden, self.embed_units, self.dtype, name="critics")
+            q = both(obs, action, z)
+            return q[0], q[1]
         qs = []
         for _ in range(2):
             x = LatentEmbed(self.embed_units, self.dtype)(obs, z)

@@ -57,7 +57,7 @@ class TD3Learner:
         embed = min(obs_dim, td3.embed_max)
         dtype = None if td3.compute_dtype == "float32" else jnp.dtype(td3.compute_dtype)
         self.pi_net = DeterministicActor(tuple(td3.hidden), action_dim, embed, ACTION_LIMIT, dtype)
-        self.q_net = TwinCritic(tuple(td3.hidden), embed, dtype)
+        self.q_net = TwinCritic(tuple(td3.hidden), embed, dtype, td3.stacked_critics)
         self.opt = {"pi": optax.adam(td3.pi_lr), "q": optax.adam(td3.q_lr)}
         if latent_dim:
             self.info_net = ReluMLP(tuple(td3.posterior_hidden), latent_dim, dtype)

@@ -128,6 +128,8 @@ def main(argv=None):
                    "tensorfloat32, bf16); default: JAX's setting")
     p.add_argument("--update-unroll", type=int, help="TD3 methods: td3.update_unroll (update-scan steps per loop "
                    "iteration); default 1")
+    p.add_argument("--stacked-critics", action="store_true", help="TD3 methods: td3.stacked_critics (the twin "
+                   "critics as one network over stacked parameters)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
@@ -147,7 +149,8 @@ def main(argv=None):
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
                              ("branchless_delay", False if args.branch_delay else None),
-                             ("update_unroll", args.update_unroll))
+                             ("update_unroll", args.update_unroll),
+                             ("stacked_critics", True if args.stacked_critics else None))
            if v is not None}
     jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
@@ -189,6 +192,8 @@ def main(argv=None):
                                     "td3_branchless_delay": cfg.td3.branchless_delay
                                     if METHODS[method].off_policy else None,
                                     "td3_update_unroll": cfg.td3.update_unroll
+                                    if METHODS[method].off_policy else None,
+                                    "td3_stacked_critics": cfg.td3.stacked_critics
                                     if METHODS[method].off_policy else None}) + "\n")
 
 
