@@ -249,9 +249,8 @@ fi
 # (C) those two arms trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~4 min);
 # (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
 #     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
-# A short lease loses (D), then (C).
-if [ "${JOB:-}" = next7 ]; then
-  warp_studies_setup
+# A short lease loses (D), then (C); PARTS="B C A" (any order of A-D) puts the training speed first.
+next7_A() {
   BE="python -m mjx_assist.studies.bench --robot jaco --steps 25 --repeats 2 --out $R/bench_big.jsonl"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $BE --impl warp --batch 32768 65536 131072 > $R/bench_big_warp.log 2>&1
   log "bench warp big rc=$?"
@@ -260,12 +259,22 @@ if [ "${JOB:-}" = next7 ]; then
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 python -m mjx_assist.studies.warp_profile --robot jaco --batch 8192 \
     --warp-deterministic --warp-graph none --out $R/warp_profile_det_none.jsonl > $R/warp_profile_det_none.log 2>&1
   log "warp_profile deterministic none rc=$?"
-  XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k wide64stack wide64b16kstack
-  unset JAX_COMPILATION_CACHE_DIR
+}
+next7_B() {
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k wide64stack wide64b16kstack )
+}
+next7_C() {
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS="wide64b8k wide64b16k" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+}
+next7_D() {
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS=ltd3info AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+}
+# PARTS: which parts, in which order (a short lease: PARTS="B C A")
+if [ "${JOB:-}" = next7 ]; then
+  warp_studies_setup
+  for part in ${PARTS:-A B C D}; do log "next7 part $part"; next7_$part; done
   touch $R/DONE
   exit 0
 fi
