@@ -271,6 +271,15 @@ next7_D() {
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS=ltd3info AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
+# JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
+if [ "${JOB:-}" = speed7 ]; then
+  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
+  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
+  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${SPEED_ARMS:-ppo wide64 wide64b16k wide64b16kstack} )
+  touch $R/DONE
+  exit 0
+fi
 # PARTS: which parts, in which order (a short lease: PARTS="B C A")
 if [ "${JOB:-}" = next7 ]; then
   warp_studies_setup
