@@ -69,8 +69,8 @@ def parse(argv=None):
                      "parameters and losses stay float32); default float32")
     td3.add_argument("--update-unroll", type=int, help="update-scan steps per loop iteration (fewer host round "
                      "trips on a GPU; the same updates to float rounding); default 1")
-    td3.add_argument("--stacked-critics", action="store_true", default=None, help="the twin critics as one "
-                     "network over stacked parameters (half their kernels on a GPU; the same updates to float rounding)")
+    td3.add_argument("--stacked-critics", action="store_true", default=None, help="the twin critics as one network "
+                     "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "
                      "tensorfloat32 or bf16 (bfloat16 operands, float32 sums); default: JAX's setting")
     p.add_argument("--seed", type=int, default=0)

@@ -37,6 +37,9 @@ declare -A FLAGS=(
   # (64 actor steps of 0.005): an update is bound by its ~80 kernels' launches, not by its batch
   [wide64b8k]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 8192 --update-ratio 0.0078125 --polyak 0.99"
   [wide64b16k]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 --polyak 0.98"
+  # wide64b16k with the twin critics stacked (td3.stacked_critics: the same updates in fewer kernels; a seed's
+  # critics start from other draws)
+  [wide64b16kstack]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 --polyak 0.98 --stacked-critics"
   # wide64 with the updates' matrix products in bfloat16 (float32 sums): does the cheaper update learn as well?
   [wide64bf]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --matmul-precision bf16"
   # wide64 on MuJoCo Warp (issues 22 and 23: its env part is the larger share of a wide epoch)

@@ -377,7 +377,8 @@ def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products(latent_d
     stacked = TD3Learner(3, 2, dataclasses.replace(cfg, stacked_critics=True), latent_dim=latent_dim)
     a = plain.init(jax.random.PRNGKey(0))
     own = stacked.init(jax.random.PRNGKey(0))
-    q1, q2 = stacked.q_net.apply(own.params["q"], *(batch_of(8, latent_dim=latent_dim)[k] for k in ("obs", "action", "z")))
+    probe = batch_of(8, latent_dim=latent_dim)
+    q1, q2 = stacked.q_net.apply(own.params["q"], probe["obs"], probe["action"], probe["z"])
     assert float(jnp.abs(q1 - q2).min()) > 0  # its two critics start apart: independently drawn
     move = lambda tree: {**tree, "q": stack_critics(tree["q"])}
     b = dataclasses.replace(a, params=move(a.params), target=move(a.target),
