@@ -66,6 +66,10 @@ speed() {
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
       wide64b16kstack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
         --update-ratio 0.00390625 --polyak 0.98 --stacked-critics > $R/bench_train_wide64b16kstack.log 2>&1 ;;
+      # wide64b16k with the networks computing in bfloat16: at 4x the batch an update is no longer bound by its
+      # launches, and its activations' memory traffic (a third of an update at batch 4 096) may then count
+      wide64b16kbfc) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
+        --update-ratio 0.00390625 --polyak 0.98 --compute-dtype bfloat16 > $R/bench_train_wide64b16kbfc.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
       # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
       ppowarp) $B --method ppo-lppo-adv --impl warp > $R/bench_train_ppowarp.log 2>&1 ;;
@@ -245,8 +249,10 @@ fi
 #     is raised there, naming its kernel (~1 min);
 # (B) issue 23: the training speed of wide64 at 2x and 4x the batch in 1/2 and 1/4 of the updates (the same draws
 #     per transition) beside wide64 and PPO-LPPO-adv on the same card, and wide64 and wide64b16k with the twin
-#     critics stacked (td3.stacked_critics), compiled at once, timed alone (~5 min);
-# (C) those two arms trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~4 min);
+#     critics stacked (td3.stacked_critics), and wide64b16k in bfloat16 (td3.compute_dtype), compiled at once,
+#     timed alone (~6 min);
+# (C) wide64b8k, wide64b16k and wide64b16kstack trained (3 seeds x 2 M) and evaluated by eval.py, side by side
+#     (~5 min);
 # (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
 #     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
 # A short lease loses (D), then (C); PARTS="B C A" (any order of A-D) puts the training speed first.
@@ -261,11 +267,12 @@ next7_A() {
   log "warp_profile deterministic none rc=$?"
 }
 next7_B() {
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k wide64stack wide64b16kstack )
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64b8k wide64b16k wide64stack wide64b16kstack \
+      wide64b16kbfc )
 }
 next7_C() {
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS="wide64b8k wide64b16k" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="wide64b8k wide64b16k wide64b16kstack" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 next7_D() {
   rm -f $R/TRAINED
