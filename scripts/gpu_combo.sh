@@ -251,8 +251,9 @@ fi
 #     per transition) beside wide64 and PPO-LPPO-adv on the same card, and wide64 and wide64b16k with the twin
 #     critics stacked (td3.stacked_critics), and wide64b16k in bfloat16 (td3.compute_dtype), compiled at once,
 #     timed alone (~6 min);
-# (C) wide64b8k, wide64b16k and wide64b16kstack trained (3 seeds x 2 M) and evaluated by eval.py, side by side
-#     (~5 min);
+# (C) wide64b8k, wide64b16k and wide128tau (wide128's 32 draws per transition, its targets as fast per epoch as
+#     wide64's) trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~5 min); stacking the critics
+#     changes no update (tests/test_td3.py), so wide64b16kstack is timed in (B), not trained;
 # (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
 #     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
 # A short lease loses (D), then (C); PARTS="B C A" (any order of A-D) puts the training speed first.
@@ -272,7 +273,7 @@ next7_B() {
 }
 next7_C() {
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS="wide64b8k wide64b16k wide64b16kstack" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="wide64b8k wide64b16k wide128tau" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 next7_D() {
   rm -f $R/TRAINED

@@ -683,7 +683,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
-                         "wide64b16kstack", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64b16kstack", "wide128tau", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -717,6 +717,11 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
         same_td3 = dataclasses.replace(b.td3, batch_size=4096, update_ratio=w64.td3.update_ratio, polyak=w64.td3.polyak)
         assert same_td3 == w64.td3
         assert dataclasses.replace(b, td3=w64.td3, run=dataclasses.replace(b.run, run_dir=w64.run.run_dir)) == w64
+    # wide128tau: wide128 with its targets moving as far per epoch as wide64's, nothing else changed
+    tau, w128 = cfgs["wide128tau"], cfgs["wide128"]
+    moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (tau, w64)]
+    assert abs(moved[0] - moved[1]) < 1e-9 * moved[1] and tau.updates_per_epoch == w64.updates_per_epoch // 2
+    assert dataclasses.replace(tau, td3=w128.td3, run=w128.run) == w128 and tau.td3.polyak != w128.td3.polyak
     stack = cfgs["wide64b16kstack"]
     assert stack.td3 == dataclasses.replace(cfgs["wide64b16k"].td3, stacked_critics=True) and not w64.td3.stacked_critics
     assert dataclasses.replace(stack, td3=cfgs["wide64b16k"].td3, run=cfgs["wide64b16k"].run) == cfgs["wide64b16k"]
@@ -739,7 +744,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
-                     "wide64b16kstack": [], "ltd3info": [],
+                     "wide64b16kstack": [], "wide128tau": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
