@@ -723,7 +723,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert abs(moved[0] - moved[1]) < 1e-9 * moved[1] and tau.updates_per_epoch == w64.updates_per_epoch // 2
     assert dataclasses.replace(tau, td3=w128.td3, run=w128.run) == w128 and tau.td3.polyak != w128.td3.polyak
     stack = cfgs["wide64b16kstack"]
-    assert stack.td3 == dataclasses.replace(cfgs["wide64b16k"].td3, stacked_critics=True) and not w64.td3.stacked_critics
+    assert stack.td3 == dataclasses.replace(cfgs["wide64b16k"].td3, stacked_critics=True)
+    assert not w64.td3.stacked_critics
     assert dataclasses.replace(stack, td3=cfgs["wide64b16k"].td3, run=cfgs["wide64b16k"].run) == cfgs["wide64b16k"]
     w64warp = cfgs["wide64warp"]
     assert w64warp.env.impl == "warp" and dataclasses.replace(w64warp, env=cfgs["wide64"].env,
