@@ -64,3 +64,46 @@ def test_kernels_replayed_from_a_command_buffer_count_in_their_fusions_scope(mon
     assert out["scopes"]["rollout"] == {"ms": 3.0, "events": 2, "idle_before_ms": 0.5}
     assert out["scopes"]["other"] == {"ms": 0.35, "events": 2, "idle_before_ms": 0.25}
     assert {t["op"]: t["scope"] for t in out["top"]}["loop_add_fusion_3"] == "updates"
+
+
+def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_after():
+    """Each bench_train line of scripts/gpu_combo.sh's speed() and profiles() parses (a flag bench_train lacks
+    would end that arm on the GPU, after its compile), and an arm named after one of gpu_td3_ab.sh's trained
+    arms times that arm's config: the same envs, steps and TD3 settings, bar what only a run of its own sets."""
+    import dataclasses
+    import os
+    import re
+    import shlex
+
+    from cli_scripts import script
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    text = open(os.path.join(root, "scripts", "gpu_combo.sh")).read().replace("\\\n", " ")
+    speed = re.search(r'^speed\(\) \{\n\s+local B="python -m mjx_assist.studies.bench_train ([^"]*)"', text, re.M)
+    prof = re.search(r'^profiles\(\) \{\n\s+local B="python -m mjx_assist.studies.bench_train ([^"]*)"\n'
+                     r'\s+local W="([^"]*)"', text, re.M)
+    drop_out = lambda flags: re.sub(r"--(out|profile) \S+", "", flags)
+    arms = []
+    for base, body in ((speed.group(1), text[speed.end():text.index("\n}\n", speed.end())]),
+                       (prof.group(1), text[prof.end():text.index("\n}\n", prof.end())])):
+        for name, flags in re.findall(r'^\s+(\w+)\) (?:XLA_FLAGS="[^"]*" |\w+=\S+ )?\$B (.*?) >', body, re.M):
+            flags = drop_out(flags.replace("$W", prof.group(2)))
+            arms.append((name, shlex.split(drop_out(base)) + shlex.split(flags)))
+    assert {"wide64", "wide64b8k", "wide64b16k", "wide64b16kstack", "wide64b16kbfc", "ppo"} <= {n for n, _ in arms}
+    ab = open(os.path.join(root, "scripts", "gpu_td3_ab.sh")).read()
+    j = re.search(r'^J="([^"]*)"', ab, re.M).group(1)
+    trained = {n: f.replace("$J", j).split() for n, f in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', ab, re.M)}
+    train_cli, compared = script("train"), []
+    for name, argv in arms:
+        args, td3 = bench_train.parse(argv)
+        if name not in trained:
+            continue
+        cfg = bench_train.timed_config(args.robot, args.method[0], args.preset, args.num_envs[0], args.steps_per_env,
+                                       args.epochs, None, args.impl[0], args.num_seeds, td3,
+                                       args.warp_deterministic, args.warp_graph)
+        want = train_cli.parse([*trained[name], "--run-dir", "/tmp/x"])[0]
+        assert cfg.td3 == want.td3 and cfg.env == want.env and cfg.method == want.method, name
+        assert (cfg.run.num_envs, cfg.run.steps_per_env, cfg.run.num_seeds) == (
+            want.run.num_envs, want.run.steps_per_env, want.run.num_seeds), name
+        compared.append(name)
+    assert {"wide64", "wide64b8k", "wide64b16k", "wide64b16kstack", "b4k", "wide128"} <= set(compared)

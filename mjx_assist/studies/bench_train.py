@@ -50,6 +50,18 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
     `env`: another env than the robot's (the tests' probe task); `warp_deterministic`, `warp_graph`:
     env.warp_deterministic and env.warp_graph for the Warp runs."""
+    cfg = timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts, impl, num_seeds, td3,
+                       warp_deterministic, warp_graph)
+    trainer = make_trainer(cfg, env)
+    carry = trainer.init(cfg.run.seed)
+    t0 = time.perf_counter()
+    compiled = trainer.compiled_run(carry)
+    return cfg, compiled, carry, time.perf_counter() - t0
+
+
+def timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1,
+                 td3=None, warp_deterministic=False, warp_graph=""):
+    """The TrainConfig that `prepare` times (its arguments)."""
     run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds}
     if num_envs:
         run["num_envs"] = num_envs
@@ -61,12 +73,7 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     warp = impl == "warp"
     env_cfg = EnvConfig(robot=robot, impl=impl, warp_deterministic=warp and warp_deterministic,
                         warp_graph=warp_graph if warp else "")
-    cfg = TrainConfig.preset(preset, method=method, env=env_cfg, **run, **extra)
-    trainer = make_trainer(cfg, env)
-    carry = trainer.init(cfg.run.seed)
-    t0 = time.perf_counter()
-    compiled = trainer.compiled_run(carry)
-    return cfg, compiled, carry, time.perf_counter() - t0
+    return TrainConfig.preset(preset, method=method, env=env_cfg, **run, **extra)
 
 
 def measure(cfg, compiled, carry, epochs, repeats, trace_dir=None):
@@ -109,7 +116,8 @@ def profile(compiled, carry, epochs, trace_dir) -> dict:
                        for k, v in out["scopes"].items()}, "top": out["top"]}
 
 
-def main(argv=None):
+def parse(argv=None):
+    """The command line: (args, the TD3 settings over the preset's)."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robot", default="jaco")
     p.add_argument("--method", nargs="+", default=["ppo-lppo-adv"])
@@ -123,6 +131,8 @@ def main(argv=None):
     p.add_argument("--num-seeds", type=int, default=1, help="seeds vmapped in one run, as train.py --num-seeds")
     p.add_argument("--batch-size", type=int, help="TD3 methods: transitions per update; default: the preset's")
     p.add_argument("--update-ratio", type=float, help="TD3 methods: updates per transition; default: the preset's")
+    p.add_argument("--polyak", type=float, help="TD3 methods: td3.polyak (no cost of its own: for the same config as "
+                   "the run it times); default: the preset's")
     p.add_argument("--compute-dtype", help="TD3 methods: td3.compute_dtype (float32, bfloat16); default float32")
     p.add_argument("--matmul-precision", help="TD3 methods: td3.matmul_precision of the updates (float32, "
                    "tensorfloat32, bf16); default: JAX's setting")
@@ -147,11 +157,17 @@ def main(argv=None):
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
+                             ("polyak", args.polyak),
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
                              ("branchless_delay", False if args.branch_delay else None),
                              ("update_unroll", args.update_unroll),
                              ("stacked_critics", True if args.stacked_critics else None))
            if v is not None}
+    return args, td3
+
+
+def main(argv=None):
+    args, td3 = parse(argv)
     jobs = [(i, m, n, st) for i in args.impl for m in args.method for n in args.num_envs for st in (args.starts or [None])]
     device = jax.devices()[0].device_kind
     print(f"| impl | method | seeds | envs | starts | steps/epoch | compile (s) | s/epoch | env steps/s |  ({device})")
