@@ -61,7 +61,7 @@ speed() {
         --polyak 0.99 > $R/bench_train_wide64b8k.log 2>&1 ;;
       wide64b16k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \
         --polyak 0.98 > $R/bench_train_wide64b16k.log 2>&1 ;;
-      # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): a quarter fewer kernels per update
+      # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
       wide64b16kstack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
@@ -163,10 +163,15 @@ soak_baxter() {
   done
 }
 case "${JOB:-}" in td3rows) rm -rf /tmp/scode && cp -r /tmp/whl/warpcode /tmp/scode ;; esac
-if [ "${JOB:-}" = benchonly ]; then
+# MJX-JAX studies alone: the code snapshot in /tmp/wcode as the current dir, no warp-lang
+jax_studies_setup() {
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
   nvidia-smi > $R/nvidia-smi.txt 2>&1
+}
+if [ "${JOB:-}" = benchonly ]; then
+  jax_studies_setup
+  export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
   speed td3ppo b4k
   touch $R/DONE
   exit 0
@@ -281,9 +286,7 @@ next7_D() {
 }
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
-  rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
-  cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1
-  nvidia-smi > $R/nvidia-smi.txt 2>&1
+  jax_studies_setup
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${SPEED_ARMS:-ppo wide64 wide64b16k wide64b16kstack} )
   touch $R/DONE
   exit 0

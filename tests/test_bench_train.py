@@ -70,7 +70,6 @@ def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_af
     """Each bench_train line of scripts/gpu_combo.sh's speed() and profiles() parses (a flag bench_train lacks
     would end that arm on the GPU, after its compile), and an arm named after one of gpu_td3_ab.sh's trained
     arms times that arm's config: the same envs, steps and TD3 settings, bar what only a run of its own sets."""
-    import dataclasses
     import os
     import re
     import shlex

@@ -367,12 +367,12 @@ def stack_critics(q):
                                    for n in ("LatentEmbed", "ReluMLP") if f"{n}_0" in p}}}
 
 
-def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products(latent_dim=2):
+def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products():
     """td3.stacked_critics: from the same parameters (moved into the stacked layout) the stacked twin critics give
     the same Q values, and four updates (two with the actor's step, LTD3's information step among them) end with
     the same parameters and targets; the critics' forward pass has half the matrix products, the whole update
     (actor, targets and LTD3's step included) over a fifth fewer."""
-    cfg = dataclasses.replace(SMALL, info_every=2)
+    cfg, latent_dim = dataclasses.replace(SMALL, info_every=2), 2
     plain = TD3Learner(3, 2, cfg, latent_dim=latent_dim)
     stacked = TD3Learner(3, 2, dataclasses.replace(cfg, stacked_critics=True), latent_dim=latent_dim)
     a = plain.init(jax.random.PRNGKey(0))
@@ -393,7 +393,7 @@ def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products(latent_d
         b, mb = jax.jit(stacked.update)(b, batch, batch, key, count)
         for k in ma:
             np.testing.assert_allclose(ma[k], mb[k], rtol=1e-5, atol=1e-6, err_msg=k)
-    assert float(ma["pi_step"]) == 0 and (not latent_dim or float(ma["info_step"]) == 0)
+    assert float(ma["pi_step"]) == 0 and float(ma["info_step"]) == 0
     for x, y in zip(jax.tree.leaves((move(a.params), move(a.target))), jax.tree.leaves((b.params, b.target))):
         np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
     batch = batch_of(64, latent_dim=latent_dim)

@@ -182,6 +182,8 @@ class TwinCritic(nn.Module):
                            out_axes=0, axis_size=2)(self.hidden, self.embed_units, self.dtype, name="critics")
             q = both(obs, action, z)
             return q[0], q[1]
+        # not two Critic modules: these parameter names (and so every earlier seed's initial values and full
+        # checkpoint) stay as they were
         qs = []
         for _ in range(2):
             x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
