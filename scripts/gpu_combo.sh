@@ -261,7 +261,8 @@ fi
 #     changes no update (tests/test_td3.py), so wide64b16kstack is timed in (B), not trained;
 # (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
 #     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
-# A short lease loses (D), then (C); PARTS="B C A" (any order of A-D) puts the training speed first.
+# A short lease loses (D), then (C); PARTS="B C A" (any order of A-D) puts the training speed first; C_ARMS
+# trains fewer of (C)'s arms (side by side, each arm then trains faster).
 next7_A() {
   BE="python -m mjx_assist.studies.bench --robot jaco --steps 25 --repeats 2 --out $R/bench_big.jsonl"
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $BE --impl warp --batch 32768 65536 131072 > $R/bench_big_warp.log 2>&1
@@ -278,7 +279,7 @@ next7_B() {
 }
 next7_C() {
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS="wide64b8k wide64b16k wide128tau" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="${C_ARMS:-wide64b8k wide64b16k wide128tau}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 next7_D() {
   rm -f $R/TRAINED
