@@ -292,6 +292,26 @@ if [ "${JOB:-}" = speed7 ]; then
   touch $R/DONE
   exit 0
 fi
+# JOB=short7: a lease of under ten minutes: issue 23's most decisive arm, wide64b16k (wide64's 64 draws per
+# transition in a quarter of its updates at 4x the batch), trained alone (3 seeds x 2 M) and evaluated by
+# eval.py; beside its training the speed arms compile into the cache (a tenth of the GPU each), then they are
+# timed alone: PPO-LPPO-adv, wide64 and wide64b16k on one card (SPEED_ARMS). MJX-JAX only.
+if [ "${JOB:-}" = short7 ]; then
+  ROOT=$PWD
+  jax_studies_setup
+  SHORT_ARMS=${SPEED_ARMS:-ppo wide64 wide64b16k}
+  ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    for part in $SHORT_ARMS; do
+      ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part XLA_PYTHON_CLIENT_MEM_FRACTION=0.1 speed $part ) &
+    done
+    wait; log "short7: compiled $SHORT_ARMS" ) &
+  ( cd $ROOT && ARMS=${C_ARMS:-wide64b16k} AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  wait  # the compiles
+  ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $SHORT_ARMS )
+  touch $R/DONE
+  exit 0
+fi
 # PARTS: which parts, in which order (a short lease: PARTS="B C A")
 if [ "${JOB:-}" = next7 ]; then
   warp_studies_setup
