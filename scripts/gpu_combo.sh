@@ -256,12 +256,13 @@ fi
 #     per transition) beside wide64 and PPO-LPPO-adv on the same card, and wide64 and wide64b16k with the twin
 #     critics stacked (td3.stacked_critics), and wide64b16k in bfloat16 (td3.compute_dtype), compiled at once,
 #     timed alone (~6 min);
-# (C) wide64b8k, wide64b16k and wide128tau (wide128's 32 draws per transition, its targets as fast per epoch as
-#     wide64's) trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~5 min); stacking the critics
-#     changes no update (tests/test_td3.py), so wide64b16kstack is timed in (B), not trained;
+# (C) wide64b8k and wide128tau (wide128's 32 draws per transition, its targets as fast per epoch as wide64's)
+#     trained (3 seeds x 2 M) and evaluated by eval.py, side by side (~5 min); wide64b16k was trained by
+#     JOB=short7 on 2026-12-24 (-27.6: it learned as wide128 did); stacking the critics changes no update
+#     (tests/test_td3.py), so wide64b16kstack is timed in (B), not trained;
 # (D) ltd3info (TD3-LTD3 at the reference code's information-step pace) trained whole, 3 seeds x 2 M, and
 #     evaluated with its styles' diversity (~5 min; next's run of it was stopped at 418 k).
-# A short lease loses (D), then (C); PARTS="B C A" (any order of A-D) puts the training speed first; C_ARMS
+# A short lease loses (D), then (C); PARTS="B A C D" (any order of A-D) puts the training speed first; C_ARMS
 # trains fewer of (C)'s arms (side by side, each arm then trains faster).
 next7_A() {
   BE="python -m mjx_assist.studies.bench --robot jaco --steps 25 --repeats 2 --out $R/bench_big.jsonl"
@@ -279,7 +280,7 @@ next7_B() {
 }
 next7_C() {
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS="${C_ARMS:-wide64b8k wide64b16k wide128tau}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="${C_ARMS:-wide64b8k wide128tau}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 next7_D() {
   rm -f $R/TRAINED
@@ -288,31 +289,32 @@ next7_D() {
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
   jax_studies_setup
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${SPEED_ARMS:-ppo wide64 wide64b16k wide64b16kstack} )
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${SPEED_ARMS:-ppo wide64 wide64stack wide64b16kstack} )
   touch $R/DONE
   exit 0
 fi
-# JOB=short7: a lease of under ten minutes: issue 23's most decisive arm, wide64b16k (wide64's 64 draws per
-# transition in a quarter of its updates at 4x the batch), trained alone (3 seeds x 2 M) and evaluated by
-# eval.py; beside its training the speed arms compile into the cache (a tenth of the GPU each), then they are
-# timed alone: PPO-LPPO-adv, wide64 and wide64b16k on one card (SPEED_ARMS). MJX-JAX only.
+# JOB=short7: a lease of under ten minutes: one trained arm alone (C_ARMS, 3 seeds x 2 M) evaluated by eval.py,
+# and beside its training the speed arms (SPEED_ARMS) compile into the cache (a tenth of the GPU each), then are
+# timed alone on one card. MJX-JAX only. 2026-12-24 ran it with wide64b16k and "ppo wide64 wide64b16k" (the
+# device time ended in its eval.py). Its defaults now: wide128tau, and wide64 with and without stacked critics
+# beside PPO-LPPO-adv (can fewer kernels per update bring wide64 to PPO's wall time?).
 if [ "${JOB:-}" = short7 ]; then
   ROOT=$PWD
   jax_studies_setup
-  SHORT_ARMS=${SPEED_ARMS:-ppo wide64 wide64b16k}
+  SHORT_ARMS=${SPEED_ARMS:-ppo wide64 wide64stack}
   ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
     for part in $SHORT_ARMS; do
       ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part XLA_PYTHON_CLIENT_MEM_FRACTION=0.1 speed $part ) &
     done
     wait; log "short7: compiled $SHORT_ARMS" ) &
-  ( cd $ROOT && ARMS=${C_ARMS:-wide64b16k} AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS=${C_ARMS:-wide128tau} AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
   wait  # the compiles
   ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $SHORT_ARMS )
   touch $R/DONE
   exit 0
 fi
-# PARTS: which parts, in which order (a short lease: PARTS="B C A")
+# PARTS: which parts, in which order (a short lease: PARTS="B A C")
 if [ "${JOB:-}" = next7 ]; then
   warp_studies_setup
   for part in ${PARTS:-A B C D}; do log "next7 part $part"; next7_$part; done
