@@ -82,14 +82,18 @@ speed() {
 # docstring: compiling is single-threaded and the host has 16 cores), then timed one at a time as speed does,
 # each loading its program from the cache: about 100 s of compile a part saved. Their compile_s is then the
 # cache's load time, not a compile.
-speed_cached() {
+# speed_warm compiles (WARM_MEM: each process's GPU share), speed_cached compiles and then times
+speed_warm() {
   export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
   local part
   for part; do
-    ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 speed $part ) &
+    ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part XLA_PYTHON_CLIENT_MEM_FRACTION=${WARM_MEM:-0.12} speed $part ) &
   done
   wait
-  log "speed_cached: compiled $*"
+  log "speed_warm: compiled $*"
+}
+speed_cached() {
+  speed_warm "$@"
   speed "$@"
 }
 # where a training epoch's device time goes (bench_train --profile: rollout, replay insertion, updates), each
@@ -302,11 +306,7 @@ if [ "${JOB:-}" = short7 ]; then
   ROOT=$PWD
   jax_studies_setup
   SHORT_ARMS=${SPEED_ARMS:-ppo wide64 wide64stack}
-  ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    for part in $SHORT_ARMS; do
-      ( mkdir -p /tmp/warm/$part && R=/tmp/warm/$part XLA_PYTHON_CLIENT_MEM_FRACTION=0.1 speed $part ) &
-    done
-    wait; log "short7: compiled $SHORT_ARMS" ) &
+  ( WARM_MEM=0.1 speed_warm $SHORT_ARMS ) &
   ( cd $ROOT && ARMS=${C_ARMS:-wide128tau} AB_MEM=0.6 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
   wait  # the compiles
   ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
@@ -314,7 +314,7 @@ if [ "${JOB:-}" = short7 ]; then
   touch $R/DONE
   exit 0
 fi
-# PARTS: which parts, in which order (a short lease: PARTS="B A C")
+# PARTS: which parts, in which order (a short lease: PARTS="B A C D")
 if [ "${JOB:-}" = next7 ]; then
   warp_studies_setup
   for part in ${PARTS:-A B C D}; do log "next7 part $part"; next7_$part; done
