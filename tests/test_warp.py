@@ -342,7 +342,7 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
 def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd, tmp_path):
     """studies/warp_profile.py: its layer 1 (MuJoCo Warp's own step) and layer 2 (mjx.step, as the env calls it)
     step the same physics from the env's own resets: bit for bit over the first substeps, with the same
-    contacts and constraint rows, and layer 1 is as quiet as the env about the solver's iteration limit (its
+    contacts and constraint rows, each timed call of layer 1 from the resets again, and layer 1 is as quiet as the env about the solver's iteration limit (its
     kernels print to the process's stdout, hence capfd); the study runs end to end on CPU and refuses --trace
     there."""
     from mjx_assist.studies import warp_profile
@@ -356,12 +356,19 @@ def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd, tmp_pa
         np.testing.assert_array_equal(raw.qpos(), np.asarray(data.qpos))
         assert int(raw.d.nacon.numpy()[0]) == int(np.asarray(data._impl.nacon).ravel()[0]) > 0
         np.testing.assert_array_equal(raw.d.nefc.numpy(), np.asarray(data._impl.nefc).ravel())
+    # each timed call of layer 1 starts from the start states, as layer 2's calls do (it used to step on)
+    again = raw.run(2)
+    after = [(again(), raw.qpos())[1] for _ in range(2)]
+    np.testing.assert_array_equal(after[0], after[1])
+    np.testing.assert_array_equal(after[0], np.asarray(data.qpos))
     warp_profile.main(["--batch", "2", "--substeps", "5", "--repeats", "1", "--device-trace", str(tmp_path)])
     out = capfd.readouterr().out
     assert "iterations limit" not in out
     rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
     assert [r["layer"] for r in rows] == list(warp_profile.LAYERS)
     assert all(r["batch"] == 2 and r["physics_steps_per_s"] > 0 for r in rows)
+    # five substeps from the resets leave the food in the spoon: both physics layers end with its contacts
+    assert rows[0]["contacts_per_env_at_end"] == rows[1]["contacts_per_env_at_end"] > 0
     # on CPU the trace holds the XLA ops of the JAX layers (Warp's own CPU kernels are none of them); the env
     # step runs more of them than the bare substeps
     # on CPU MJX launches Warp's kernels through XLA ("jax" mode): no CUDA graph is captured or held

@@ -10,10 +10,10 @@ start states (the env's own resets), at one batch size.
 3. `env`: the whole env step (servo, five substeps, kinematics, contact forces, reward, observation),
    counted in substeps.
 
-Zero controls in layers 1 and 2 (the servo's torques are the env's own part). Layers 1 and 2 start from the
-same states with the same contacts and constraint rows; their first two substeps agree bit for bit (on CPU,
-tests/test_warp.py), and then part: 2e-3 rad by the fifth on Jaco, where layer 2 stays within 1e-4 of C
-MuJoCo. After a substep the two differ only in fields that MJX's call does not hand back (which trees are
+Zero controls in layers 1 and 2 (the servo's torques are the env's own part). Every timed call of each
+layer starts from the same states, with the same contacts and constraint rows; the first two substeps of
+layers 1 and 2 agree bit for bit (on CPU, tests/test_warp.py), and then part: 2e-3 rad by the fifth on Jaco,
+where layer 2 stays within 1e-4 of C MuJoCo. After a substep the two differ only in fields that MJX's call does not hand back (which trees are
 awake, the factorisation's inverse diagonal); which of them parts the trajectories is not known. The counts
 of contacts and constraint rows stay equal: the same work. On a GPU, `--trace` also records
 MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision, constraint,
@@ -27,7 +27,8 @@ mode's caches (`warp_graphs_cached`; the staged modes keep their one graph per c
 "warp" mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call
 site, warp/_src/jax/ffi.py), and each new capture runs MuJoCo Warp's Python launch code on the host while the
 GPU waits; the staged modes capture once per call site and copy JAX's buffers through staging arrays. Prints
-one JSON line per layer, batch and graph mode; `--out` appends them.
+one JSON line per layer, batch and graph mode (layers 1 and 2 with their contacts per env at the last
+substep: the same work); `--out` appends them.
 """
 
 from __future__ import annotations
@@ -79,34 +80,48 @@ class WarpLayer:
         self.d = mjw.put_data(mjm, mjd, nworld=batch, naconmax=physics.ncon * batch, njmax=physics.nefc)
         # the state that a step reads: positions, velocities and the solver's warm start (with the scenes'
         # few solver iterations the warm start changes the step)
+        self.start = {}
         for name in ("qpos", "qvel", "qacc_warmstart", "mocap_pos", "mocap_quat"):
             value = np.asarray(getattr(data, name), np.float32)
             if value.size:
                 getattr(self.d, name).assign(value)
+                self.start[name] = wp.clone(getattr(self.d, name))
         self.cuda = wp.get_device().is_cuda
+
+    def restore(self):
+        """Back to the start states. Every timed call starts there, as layer 2's do: with zero controls the
+        food falls and the arm sags, and 100 substeps on have no contact left (Jaco, CPU, 8 envs), so a layer
+        that stepped on from its warm-up would time contact-free physics (it did until 2026-12-24)."""
+        for name, value in self.start.items():
+            self.wp.copy(getattr(self.d, name), value)
 
     def step(self):
         mjw.step(self.m, self.d)
 
     def run(self, substeps: int):
-        """Steps `substeps` times; returns a callable that does it again (a CUDA graph on a GPU)."""
+        """Returns a callable that steps `substeps` times from the start states (a CUDA graph on a GPU, the
+        restoring copies inside it: a few small arrays)."""
         wp = self.wp
         for _ in range(substeps):
             self.step()  # builds the kernels once, outside any timing
         wp.synchronize()
         if not self.cuda:
             def again():
+                self.restore()
                 for _ in range(substeps):
                     self.step()
                 wp.synchronize()
             return again
         with wp.ScopedCapture() as capture:
+            self.restore()
             for _ in range(substeps):
                 self.step()
         return lambda: (wp.capture_launch(capture.graph), wp.synchronize())
 
     def trace(self, substeps: int) -> dict:
-        """Milliseconds per substep in each traced stage of `step` (a GPU only: Warp's events are CUDA's)."""
+        """Milliseconds per substep in each traced stage of `step` (a GPU only: Warp's events are CUDA's), from
+        the start states."""
+        self.restore()
         with warp_util.EventTracer() as tracer:
             for _ in range(substeps):
                 self.step()
@@ -208,7 +223,9 @@ def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, tr
 
     warp = WarpLayer(env, data)
     again = warp.run(substeps)
-    row("warp", time_best(again, repeats), again,
+    seconds = time_best(again, repeats)
+    # the contacts per env at the timed call's last substep: whether the two physics layers did the same work
+    row("warp", seconds, again, contacts_per_env_at_end=float(warp.d.nacon.numpy()[0]) / batch,
         **({"trace_ms_per_substep": warp.trace(substeps)} if trace else {}))
 
     def timed(call, substeps_per_call):
@@ -218,10 +235,11 @@ def profile(robot: str, batch: int, substeps: int, repeats: int, trace: bool, tr
                          "warp_graphs_cached": cached_graphs()}
 
     fn = mjx_layer(env, substeps)
-    jax.block_until_ready(fn(data))
+    end = jax.block_until_ready(fn(data))
     call = lambda: jax.block_until_ready(fn(data))
     seconds, graphs = timed(call, substeps)
-    row("mjx", seconds, call, **graphs)
+    row("mjx", seconds, call, contacts_per_env_at_end=float(np.asarray(end._impl.nacon).ravel()[0]) / batch,
+        **graphs)
 
     steps = max(substeps // SUBSTEPS, 1)  # whole env steps
     rollout = make_rollout(env, batch, steps)
