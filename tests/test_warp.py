@@ -342,9 +342,9 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
 def test_warp_profile_times_the_envs_physics_in_three_layers(pair, capfd, tmp_path):
     """studies/warp_profile.py: its layer 1 (MuJoCo Warp's own step) and layer 2 (mjx.step, as the env calls it)
     step the same physics from the env's own resets: bit for bit over the first substeps, with the same
-    contacts and constraint rows, each timed call of layer 1 from the resets again, and layer 1 is as quiet as the env about the solver's iteration limit (its
-    kernels print to the process's stdout, hence capfd); the study runs end to end on CPU and refuses --trace
-    there."""
+    contacts and constraint rows, each timed call of layer 1 from the resets again, and layer 1 is as quiet
+    as the env about the solver's iteration limit (its kernels print to the process's stdout, hence capfd);
+    the study runs end to end on CPU and refuses --trace there."""
     from mjx_assist.studies import warp_profile
 
     env = pair[1].env

@@ -13,9 +13,9 @@ start states (the env's own resets), at one batch size.
 Zero controls in layers 1 and 2 (the servo's torques are the env's own part). Every timed call of each
 layer starts from the same states, with the same contacts and constraint rows; the first two substeps of
 layers 1 and 2 agree bit for bit (on CPU, tests/test_warp.py), and then part: 2e-3 rad by the fifth on Jaco,
-where layer 2 stays within 1e-4 of C MuJoCo. After a substep the two differ only in fields that MJX's call does not hand back (which trees are
-awake, the factorisation's inverse diagonal); which of them parts the trajectories is not known. The counts
-of contacts and constraint rows stay equal: the same work. On a GPU, `--trace` also records
+where layer 2 stays within 1e-4 of C MuJoCo. After a substep the two differ only in fields that MJX's call
+does not hand back (which trees are awake, the factorisation's inverse diagonal); which of them parts the
+trajectories is not known. The counts of contacts and constraint rows stay about equal: the same work. On a GPU, `--trace` also records
 MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision, constraint,
 solver, ...). `--device-trace DIR` records one timed call of each layer with `jax.profiler` (on a GPU its
 CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time: whether
