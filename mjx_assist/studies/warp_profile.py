@@ -10,25 +10,25 @@ start states (the env's own resets), at one batch size.
 3. `env`: the whole env step (servo, five substeps, kinematics, contact forces, reward, observation),
    counted in substeps.
 
-Zero controls in layers 1 and 2 (the servo's torques are the env's own part). Every timed call of each
-layer starts from the same states, with the same contacts and constraint rows; the first two substeps of
-layers 1 and 2 agree bit for bit (on CPU, tests/test_warp.py), and then part: 2e-3 rad by the fifth on Jaco,
-where layer 2 stays within 1e-4 of C MuJoCo. After a substep the two differ only in fields that MJX's call
-does not hand back (which trees are awake, the factorisation's inverse diagonal); which of them parts the
-trajectories is not known. The counts of contacts and constraint rows stay about equal: the same work. On a GPU, `--trace` also records
-MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision, constraint,
-solver, ...). `--device-trace DIR` records one timed call of each layer with `jax.profiler` (on a GPU its
-CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time: whether
-layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp warp_staged ...` repeats the
-layers with each way of launching Warp's kernels from JAX (envs/physics.py WARP_GRAPHS; "default" is MJX's
-choice: "warp" on a GPU). In the JAX layers each row also counts the CUDA graphs Warp captured during the timed
-calls, per substep (`warp_captures_per_substep`), and the graphs MJX's Warp calls hold afterwards in the "warp"
-mode's caches (`warp_graphs_cached`; the staged modes keep their one graph per call site elsewhere): in the
-"warp" mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call
+Zero controls in layers 1 and 2 (the servo's torques are the env's own part). Every timed call of each layer
+starts from the same states, with the same contacts and constraint rows; the first two substeps of layers 1 and
+2 agree bit for bit (on CPU, tests/test_warp.py), and then part: 2e-3 rad by the fifth on Jaco, where layer 2
+stays within 1e-4 of C MuJoCo. After a substep the two differ only in fields that MJX's call does not hand back
+(which trees are awake, the factorisation's inverse diagonal); which of them parts the trajectories is not
+known. The counts of contacts and constraint rows stay about equal: the same work. On a GPU, `--trace` also
+records MuJoCo Warp's event trace of layer 1 (milliseconds per substep in each of its stages: collision,
+constraint, solver, ...). `--device-trace DIR` records one timed call of each layer with `jax.profiler` (on a
+GPU its CUDA kernels, Warp's included) and adds the kernels' busy time, the span and the kernels by time:
+whether layer 2 runs more kernels, slower ones, or leaves the device idle. `--warp-graph warp warp_staged ...`
+repeats the layers with each way of launching Warp's kernels from JAX (envs/physics.py WARP_GRAPHS; "default" is
+MJX's choice: "warp" on a GPU). In the JAX layers each row also counts the CUDA graphs Warp captured during the
+timed calls, per substep (`warp_captures_per_substep`), and the graphs MJX's Warp calls hold afterwards in the
+"warp" mode's caches (`warp_graphs_cached`; the staged modes keep their one graph per call site elsewhere): in
+the "warp" mode a call replays its graph only for buffer addresses it has captured before (at most 32 per call
 site, warp/_src/jax/ffi.py), and each new capture runs MuJoCo Warp's Python launch code on the host while the
-GPU waits; the staged modes capture once per call site and copy JAX's buffers through staging arrays. Prints
-one JSON line per layer, batch and graph mode (layers 1 and 2 with their contacts per env at the last
-substep: the same work); `--out` appends them.
+GPU waits; the staged modes capture once per call site and copy JAX's buffers through staging arrays. Prints one
+JSON line per layer, batch and graph mode (layers 1 and 2 with their contacts per env at the last substep: the
+same work); `--out` appends them.
 """
 
 from __future__ import annotations
