@@ -74,9 +74,9 @@ def set_warp_determinism(deterministic: bool):
     RUN_TO_RUN mode Warp orders each such atomic by thread (two passes for counters, a sort before each sum),
     at a cost in speed. Warp takes that launch path on CUDA devices only: on a CPU the mode changes nothing.
     Measured on a GPU with warp-lang 1.18 it neither repeats a seed nor stays finite (docs/benchmarks.md;
-    Warp checks its record buffers for overflow only outside a graph capture). The mode is a Warp module
-    option, and the modules are shared by the whole process: the first Warp env sets it, and an env asking for
-    the other is a one-line ValueError."""
+    its record buffer for MuJoCo Warp's `_M` kernel overflows, and Warp checks for that only outside a graph
+    capture). The mode is a Warp module option, and the modules are shared by the whole process: the first
+    Warp env sets it, and an env asking for the other is a one-line ValueError."""
     import warp as wp
 
     if _WARP_DETERMINISM and _WARP_DETERMINISM[0] != deterministic:
