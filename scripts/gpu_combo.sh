@@ -123,6 +123,8 @@ profiles() {
       # wide64 on Warp with Warp's run-to-run deterministic kernels (env.warp_deterministic)
       wide64warpdet) $B $W --impl warp --warp-deterministic --profile $T/wide64warpdet \
         > $R/bench_profile_wide64warpdet.log 2>&1 ;;
+      # the twin critics stacked (td3.stacked_critics): does the GPU program run fewer kernels, and is it idle less?
+      wide64stack) $B $W --stacked-critics --profile $T/wide64stack > $R/bench_profile_wide64stack.log 2>&1 ;;
       # the update scan unrolled 4 steps per loop iteration (td3.update_unroll): fewer host round trips
       wide64u4) $B $W --update-unroll 4 --profile $T/wide64u4 > $R/bench_profile_wide64u4.log 2>&1 ;;
       wide64warpu4) $B $W --impl warp --update-unroll 4 --profile $T/wide64warpu4 \
@@ -290,6 +292,31 @@ next7_D() {
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS=ltd3info AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
+# JOB=next8: what issues 22 and 23 still lack after next7 (2026-12-24), most decisive first:
+# (A) issue 22: warp_profile at 32 768 and 65 536 envs with its layer 1 fixed (each timed call from the resets;
+#     until 2026-12-24 it timed contact-free states), with the kernels of each layer (--device-trace): what
+#     Warp's physics costs with the env's contacts, alone and through JAX (~4 min);
+# (B) issue 23: where wide64's epoch goes with and without stacked critics (bench_train --profile, compiled at
+#     once, profiled alone): next7 timed them equal; does the stacked program run fewer kernels (~3 min)?
+# (C) issue 23: ltd3info (next7's part D, which the device time cut off) trained and evaluated (~6 min).
+# PARTS: which, in which order (default "A B C").
+next8_A() {
+  XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 65536 \
+    --device-trace /tmp/trace/warp_profile --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
+  log "warp_profile rc=$?"
+}
+next8_B() {
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64stack )
+}
+if [ "${JOB:-}" = next8 ]; then
+  warp_studies_setup
+  for part in ${PARTS:-A B C}; do
+    log "next8 part $part"
+    case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; esac
+  done
+  touch $R/DONE
+  exit 0
+fi
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
   jax_studies_setup
