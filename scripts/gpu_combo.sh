@@ -312,7 +312,7 @@ if [ "${JOB:-}" = next8 ]; then
   warp_studies_setup
   for part in ${PARTS:-A B C}; do
     log "next8 part $part"
-    case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; esac
+    case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; *) log "next8: no part $part (A, B or C)" ;; esac
   done
   touch $R/DONE
   exit 0

@@ -90,8 +90,8 @@ class WarpLayer:
 
     def restore(self):
         """Back to the start states. Every timed call starts there, as layer 2's do: with zero controls the
-        food falls and the arm sags, and 100 substeps on have no contact left (Jaco, CPU, 8 envs), so a layer
-        that stepped on from its warm-up would time contact-free physics (it did until 2026-12-24)."""
+        contacts end by about the 100th substep (Jaco, CPU, 8 envs), so a layer that stepped on from its
+        warm-up would time contact-free physics (it did until 2026-12-24)."""
         for name, value in self.start.items():
             self.wp.copy(getattr(self.d, name), value)
 
