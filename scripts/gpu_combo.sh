@@ -299,7 +299,10 @@ next7_D() {
 # (B) issue 23: where wide64's epoch goes with and without stacked critics (bench_train --profile, compiled at
 #     once, profiled alone): next7 timed them equal; does the stacked program run fewer kernels (~3 min)?
 # (C) issue 23: ltd3info (next7's part D, which the device time cut off) trained and evaluated (~6 min).
-# PARTS: which, in which order (default "A B C").
+# (D) issue 22: the Warp env at 32 768 envs, the servo's inertia gathered (HEAD) against the dense matrix built by
+#     a scatter each substep (.whl/basecode: gpu_prepare.sh with BASE_COMMIT), alternating processes, two rounds
+#     (~3 min); the same trajectories bit for bit, so any difference is speed.
+# PARTS: which, in which order (default "A D B C").
 next8_A() {
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 65536 \
     --device-trace /tmp/trace/warp_profile --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
@@ -308,11 +311,23 @@ next8_A() {
 next8_B() {
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64stack )
 }
+next8_D() {
+  [ -d /tmp/whl/basecode ] || { log "next8 D: no .whl/basecode (gpu_prepare.sh with BASE_COMMIT)"; return; }
+  rm -rf /tmp/bcode && cp -r /tmp/whl/basecode /tmp/bcode
+  local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 --steps 25 --repeats 3"
+  for round in 1 2; do
+    ( cd /tmp/bcode && PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/bcode XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 \
+      $be --out $R/bench_mass_base.jsonl > $R/bench_mass_base_$round.log 2>&1 )
+    log "bench base code round $round rc=$?"
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $be --out $R/bench_mass_head.jsonl > $R/bench_mass_head_$round.log 2>&1
+    log "bench head code round $round rc=$?"
+  done
+}
 if [ "${JOB:-}" = next8 ]; then
   warp_studies_setup
-  for part in ${PARTS:-A B C}; do
+  for part in ${PARTS:-A D B C}; do
     log "next8 part $part"
-    case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; *) log "next8: no part $part (A, B or C)" ;; esac
+    case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; *) log "next8: no part $part (A-D)" ;; esac
   done
   touch $R/DONE
   exit 0

@@ -7,7 +7,8 @@
 # When the checkout (its committed policies) grows so that even the wheels alone do not fit beside it, the largest
 # wheels go to .whl0/, which a staging call carries first (carry [".whl0"], command `cp -r .whl0 /tmp/whl0`);
 # gpu_lease.sh start adds them to the install.
-#   bash scripts/gpu_prepare.sh [POL_TGZ ...]
+# BASE_COMMIT=<commit> also snapshots that commit's code into .whl/basecode, for a job that times it beside HEAD's.
+#   [BASE_COMMIT=<commit>] bash scripts/gpu_prepare.sh [POL_TGZ ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 die() { echo "gpu_prepare.sh: $*" >&2; exit 1; }
@@ -19,6 +20,11 @@ if [ -d .whl0 ]; then mv .whl0/*.whl .whl/ 2>/dev/null || true; rm -rf .whl0; fi
 cp scripts/gpu_*.sh .whl/
 rm -rf .whl/warpcode && mkdir -p .whl/warpcode
 git archive HEAD mjx_assist assets pyproject.toml train.py eval.py | tar -x -C .whl/warpcode
+rm -rf .whl/basecode
+if [ -n "${BASE_COMMIT:-}" ]; then
+  mkdir -p .whl/basecode
+  git archive "$BASE_COMMIT" mjx_assist assets pyproject.toml | tar -x -C .whl/basecode
+fi
 limit=$((64 * 1048576))
 # what travels with every call besides the carried paths: tracked and untracked-not-ignored files
 # (one du over the whole list: xargs could split it and leave only its last part's total; a tracked file missing
