@@ -299,9 +299,9 @@ next7_D() {
 # (B) issue 23: where wide64's epoch goes with and without stacked critics (bench_train --profile, compiled at
 #     once, profiled alone): next7 timed them equal; does the stacked program run fewer kernels (~3 min)?
 # (C) issue 23: ltd3info (next7's part D, which the device time cut off) trained and evaluated (~6 min).
-# (D) issue 22: the Warp env at 32 768 envs, the servo's inertia gathered (HEAD) against the dense matrix built by
-#     a scatter each substep (.whl/basecode: gpu_prepare.sh with BASE_COMMIT), alternating processes, two rounds
-#     (~3 min); the same trajectories bit for bit, so any difference is speed.
+# (D) the Warp env at 32 768 envs, HEAD's code against another commit's (.whl/basecode: gpu_prepare.sh with
+#     BASE_COMMIT), alternating processes, two rounds (~3 min on a fresh machine). 2026-12-24 timed 0631d95 (the
+#     servo's inertia blocks gathered from M) against 35693c7 (the dense matrix by a scatter): no faster, reverted.
 # PARTS: which, in which order (default "A D B C").
 next8_A() {
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 65536 \

@@ -40,14 +40,13 @@ def sync(pair):
     step before (inertia, bias, passive and constraint forces: MJX leaves those of the last substep's start),
     with Warp's kinematics at those positions."""
     warp_env = pair[1].env
-    mj = warp_env.mj_model["male"]
-    rows, cols = np.repeat(np.arange(mj.nv), mj.M_rownnz), np.asarray(mj.M_colind)  # Warp's CSR lower triangle
+    p = warp_env.physics
 
     def one(w, j):
         jd = j.data
         d = w.data.replace(qpos=jd.qpos, qvel=jd.qvel, qacc_warmstart=jd.qacc_warmstart, qfrc_bias=jd.qfrc_bias,
                            qfrc_passive=jd.qfrc_passive, qfrc_constraint=jd.qfrc_constraint)
-        d = d.replace(_impl=d._impl.replace(M=jd._impl.M[rows, cols]))
+        d = d.replace(_impl=d._impl.replace(M=jd._impl.M[p._m_rows, p._m_cols]))
         return w.replace(data=mjx.kinematics(warp_env.model(j.info), d), info=j.info)
 
     return jax.jit(jax.vmap(one))

@@ -264,10 +264,10 @@ class FeedingEnv:
             # its motors together with the contacts, so a steady load (food in the scoop) does not move a held
             # joint; feeding the last contact forces forward does the same here (without it the food turned
             # the wrist roll by 1 mrad per step, measured against the PyBullet twin).
+            full = self.physics.full_m(m, d)
             bias = d.qfrc_bias - d.qfrc_passive - d.qfrc_constraint
             tau_r, tau_h = (
-                control.servo_torque(target, d.qpos[qadr], d.qvel[dof], self.physics.mass_block(d, dof), bias[dof],
-                                     self.dt)
+                control.servo_torque(target, d.qpos[qadr], d.qvel[dof], full[np.ix_(dof, dof)], bias[dof], self.dt)
                 for target, qadr, dof in ((target_r, self.r_qadr, self.r_dof), (target_h, self.h_qadr, self.h_dof))
             )
             d = d.replace(ctrl=d.ctrl.at[self.act_r].set(tau_r).at[self.act_h].set(tau_h))

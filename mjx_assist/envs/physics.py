@@ -96,17 +96,11 @@ class JaxPhysics:
     worlds = None
 
     def __init__(self, mj_models: dict):
-        male = mj_models["male"]
         self.models = {g: mjx.put_model(m) for g, m in mj_models.items()}
-        self.data0 = mjx.make_data(male)
-        self._sparse = support.is_sparse(self.models["male"])
-        self._csr = male
+        self.data0 = mjx.make_data(mj_models["male"])
 
-    def mass_block(self, d, dof):
-        """The joint-space inertia's rows and columns `dof` (a static index array) of one env."""
-        if not self._sparse:  # MJX-JAX keeps M dense below 60 dofs on a GPU or CPU
-            return d._impl.M[np.ix_(dof, dof)]
-        return _csr_block(self._csr, d._impl.M, dof)
+    def full_m(self, m, d):
+        return support.full_m(m, d)
 
     def frictionless_contacts(self, d):
         """(normal force, geom 1, geom 2) of each contact slot; zero force where the slot holds no
@@ -149,12 +143,15 @@ class WarpPhysics:
         self.ncon, self.nefc = capacity(male, self.models["male"])
         self.data0 = mjx.make_data(male, impl="warp", naconmax=self.ncon * worlds, njmax=self.nefc)
         self.naconmax, self.njmax = self.ncon * worlds, self.nefc
-        self._csr = male  # Warp's M is the lower triangle in CSR form (M_rownnz, M_colind), whatever the Jacobian
+        # Warp's M is the lower triangle in CSR form (M_rownnz, M_colind), whatever the Jacobian setting
+        self._m_rows = np.repeat(np.arange(male.nv), male.M_rownnz)
+        self._m_cols = np.asarray(male.M_colind)
+        self.nv = male.nv
         self._frictionless = int(ConstraintType.CONTACT_FRICTIONLESS)
 
-    def mass_block(self, d, dof):
-        """As JaxPhysics's, gathered from Warp's CSR lower triangle."""
-        return _csr_block(self._csr, d._impl.M, dof)
+    def full_m(self, m, d):
+        mat = jnp.zeros((self.nv, self.nv)).at[self._m_rows, self._m_cols].set(d._impl.M)
+        return mat + jnp.tril(mat, -1).T
 
     def frictionless_contacts(self, d):
         """As JaxPhysics's, read through this env's constraint rows: each contact row names its contact
@@ -178,25 +175,6 @@ class WarpPhysics:
         i = d._impl
         live = jnp.arange(self.naconmax) < i.nacon[0]
         return i.contact__dist, i.contact__geom, i.contact__worldid, live
-
-
-def _csr_block(mj: mujoco.MjModel, m_csr, dof):
-    """Rows and columns `dof` of the symmetric matrix whose lower triangle `m_csr` holds in MuJoCo's CSR layout
-    (M_rowadr, M_rownnz, M_colind of `mj`). A gather of the k x k entries the servo reads, bit for bit the
-    entries of the dense matrix: building that (nv x nv, 59 x 59 on Jaco's scene) by a scatter each substep
-    moved 14 KiB per env to read 0.3 KiB of it."""
-    dof = np.asarray(dof)
-    index = np.zeros((len(dof), len(dof)), np.int32)
-    present = np.zeros((len(dof), len(dof)), bool)
-    for a, i in enumerate(dof):
-        for b, j in enumerate(dof):
-            row, col = max(i, j), min(i, j)
-            start = int(mj.M_rowadr[row])
-            cols = np.asarray(mj.M_colind[start:start + int(mj.M_rownnz[row])])
-            hit = np.flatnonzero(cols == col)
-            if hit.size:
-                index[a, b], present[a, b] = start + int(hit[0]), True
-    return jnp.where(present, m_csr[index], 0.0)
 
 
 def _warn_only(model, flags: int):
