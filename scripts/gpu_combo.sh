@@ -302,7 +302,7 @@ next7_D() {
 # (D) the Warp env at 32 768 envs, HEAD's code against another commit's (.whl/basecode: gpu_prepare.sh with
 #     BASE_COMMIT), alternating processes, two rounds (~3 min on a fresh machine). 2026-12-24 timed 0631d95 (the
 #     servo's inertia blocks gathered from M) against 35693c7 (the dense matrix by a scatter): no faster, reverted.
-# PARTS: which, in which order (default "A D B C").
+# PARTS: which, in which order (default "A B C"; D only with BASE_COMMIT).
 next8_A() {
   XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 python -m mjx_assist.studies.warp_profile --robot jaco --batch 32768 65536 \
     --device-trace /tmp/trace/warp_profile --out $R/warp_profile.jsonl > $R/warp_profile.log 2>&1
@@ -325,7 +325,7 @@ next8_D() {
 }
 if [ "${JOB:-}" = next8 ]; then
   warp_studies_setup
-  for part in ${PARTS:-A D B C}; do
+  for part in ${PARTS:-A B C}; do
     log "next8 part $part"
     case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; *) log "next8: no part $part (A-D)" ;; esac
   done
