@@ -61,6 +61,9 @@ speed() {
         --polyak 0.99 > $R/bench_train_wide64b8k.log 2>&1 ;;
       wide64b16k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \
         --polyak 0.98 > $R/bench_train_wide64b16k.log 2>&1 ;;
+      # wide64 from 8 192 envs x 1 step per epoch (the same transitions and updates; gpu_td3_ab.sh's wide64e8k)
+      wide64e8k) $B --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
+        > $R/bench_train_wide64e8k.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -328,6 +331,28 @@ if [ "${JOB:-}" = next8 ]; then
   for part in ${PARTS:-A B C}; do
     log "next8 part $part"
     case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; *) log "next8: no part $part (A-D)" ;; esac
+  done
+  touch $R/DONE
+  exit 0
+fi
+# JOB=next9: next8's parts and issue 23's cheapest remaining lever, most decisive first (PARTS, default "E F A B";
+# all of them take about 25 min, past one lease once the machine's start is paid):
+# (E) issue 23: PPO-LPPO-adv, wide64 and wide64e8k (wide64's transitions from 8 192 envs x 1 step per epoch)
+#     compiled at once, then timed one after another on one card (~4 min): does the wider env batch bring
+#     wide64 to PPO's wall time (next7: 1.14x)?
+# (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
+# (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics;
+#     ltd3info), (D) next8's code A/B (BASE_COMMIT).
+if [ "${JOB:-}" = next9 ]; then
+  warp_studies_setup
+  for part in ${PARTS:-E F A B}; do
+    log "next9 part $part"
+    case $part in
+      A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;;
+      E) ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64e8k ) ;;
+      F) rm -f $R/TRAINED; ( cd $ROOT && ARMS=wide64e8k AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) ;;
+      *) log "next9: no part $part (A-F)" ;;
+    esac
   done
   touch $R/DONE
   exit 0
