@@ -683,7 +683,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
-                         "wide64b16kstack", "wide128tau", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64b16kstack", "wide128tau", "wide64e8k", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -717,6 +717,11 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
         same_td3 = dataclasses.replace(b.td3, batch_size=4096, update_ratio=w64.td3.update_ratio, polyak=w64.td3.polyak)
         assert same_td3 == w64.td3
         assert dataclasses.replace(b, td3=w64.td3, run=dataclasses.replace(b.run, run_dir=w64.run.run_dir)) == w64
+    # wide64e8k: wide64's transitions and updates per epoch from twice the envs for one step, nothing else changed
+    e8k = cfgs["wide64e8k"]
+    assert (e8k.run.num_envs, e8k.run.steps_per_env) == (8192, 1) and e8k.steps_per_epoch == w64.steps_per_epoch
+    assert e8k.updates_per_epoch == w64.updates_per_epoch and e8k.td3 == w64.td3
+    assert dataclasses.replace(e8k, run=w64.run) == w64
     # wide128tau: wide128 with its targets moving as far per epoch as wide64's, nothing else changed
     tau, w128 = cfgs["wide128tau"], cfgs["wide128"]
     moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (tau, w64)]
@@ -745,7 +750,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
-                     "wide64b16kstack": [], "wide128tau": [], "ltd3info": [],
+                     "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
