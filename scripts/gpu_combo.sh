@@ -320,21 +320,12 @@ next8_D() {
   local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 --steps 25 --repeats 3"
   for round in 1 2; do
     ( cd /tmp/bcode && PYTHONPATH=/tmp/site-warp:/tmp/site:/tmp/bcode XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 \
-      $be --out $R/bench_mass_base.jsonl > $R/bench_mass_base_$round.log 2>&1 )
+      $be --out $R/bench_base.jsonl > $R/bench_base_$round.log 2>&1 )
     log "bench base code round $round rc=$?"
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $be --out $R/bench_mass_head.jsonl > $R/bench_mass_head_$round.log 2>&1
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $be --out $R/bench_head.jsonl > $R/bench_head_$round.log 2>&1
     log "bench head code round $round rc=$?"
   done
 }
-if [ "${JOB:-}" = next8 ]; then
-  warp_studies_setup
-  for part in ${PARTS:-A B C}; do
-    log "next8 part $part"
-    case $part in A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; *) log "next8: no part $part (A-D)" ;; esac
-  done
-  touch $R/DONE
-  exit 0
-fi
 # JOB=next9: next8's parts and issue 23's cheapest remaining lever, most decisive first (PARTS, default "E F A B";
 # all of them take about 25 min, past one lease once the machine's start is paid):
 # (E) issue 23: PPO-LPPO-adv, wide64 and wide64e8k (wide64's transitions from 8 192 envs x 1 step per epoch)
@@ -343,20 +334,27 @@ fi
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics;
 #     ltd3info), (D) next8's code A/B (BASE_COMMIT).
-if [ "${JOB:-}" = next9 ]; then
+next9_E() {
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64e8k )
+}
+next9_F() {
+  rm -f $R/TRAINED
+  ( cd $ROOT && ARMS=wide64e8k AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+}
+# next8 and next9 share their parts (next9's E and F added); each job has its default order
+case "${JOB:-}" in next8|next9)
   warp_studies_setup
-  for part in ${PARTS:-E F A B}; do
-    log "next9 part $part"
+  [ $JOB = next8 ] && default="A B C" || default="E F A B"
+  for part in ${PARTS:-$default}; do
+    log "$JOB part $part"
     case $part in
-      A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;;
-      E) ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64e8k ) ;;
-      F) rm -f $R/TRAINED; ( cd $ROOT && ARMS=wide64e8k AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) ;;
-      *) log "next9: no part $part (A-F)" ;;
+      A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; E) next9_E ;; F) next9_F ;;
+      *) log "$JOB: no part $part (A-F)" ;;
     esac
   done
   touch $R/DONE
   exit 0
-fi
+esac
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
   jax_studies_setup
