@@ -343,8 +343,13 @@ next9_F() {
 }
 # next8 and next9 share their parts (next9's E and F added); each job has its default order
 case "${JOB:-}" in next8|next9)
-  warp_studies_setup
   [ $JOB = next8 ] && default="A B C" || default="E F A B"
+  # parts A and D need warp-lang (calls 2-5 carry it); the others run on MJX-JAX and start at once
+  case " ${PARTS:-$default} " in
+    *" A "*|*" D "*) warp_studies_setup ;;
+    *) ROOT=$PWD; jax_studies_setup
+       export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0 ;;
+  esac
   for part in ${PARTS:-$default}; do
     log "$JOB part $part"
     case $part in

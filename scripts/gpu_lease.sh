@@ -14,6 +14,9 @@ case "${1:-}" in
     rm -rf /tmp/whl && cp -r .whl /tmp/whl || exit 1
     # the wheels a staging call brought (gpu_prepare.sh's .whl0: they did not fit beside the checkout)
     if [ -d /tmp/whl0 ]; then cp /tmp/whl0/*.whl /tmp/whl/ || exit 1; fi
+    # a compile cache an earlier machine returned (JC=1 below, saved as .whl/jc.tgz): a job restarted after its
+    # machine was taken back loads its programs instead of compiling them again (same image and card kind)
+    if [ -f /tmp/whl/jc.tgz ]; then mkdir -p /tmp/jaxcache && tar xzf /tmp/whl/jc.tgz -C /tmp && echo "jax cache restored"; fi
     python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upgrade --target /tmp/site /tmp/whl/*.whl || exit 1
     setsid nohup bash "/tmp/whl/$(basename "$2")" > "$res/queue.out" 2>&1 < /dev/null &
     w=$3 ;;
@@ -25,6 +28,8 @@ if [ -d .runs ]; then mkdir -p /tmp/whl/runs && cp .runs/*.tgz /tmp/whl/runs/ &&
 end=$((SECONDS + w))
 while [ "$SECONDS" -lt "$end" ] && [ ! -f "$res/DONE" ]; do sleep 5; done
 tar -czf "$OUT/res.tgz" -C /tmp res 2>/dev/null
+# JC=1: the persistent compile cache too (under 16 MiB), for the restart above
+if [ -n "${JC:-}" ] && [ -d /tmp/jaxcache ]; then tar -czf "$OUT/jc.tgz" -C /tmp jaxcache 2>/dev/null; fi
 for d in /tmp/runs/*/; do
   [ -d "$d/checkpoints" ] || continue
   n=$(basename "$d"); c=$(ls "$d/checkpoints" | grep -E '^[0-9]+$' | sort -n | tail -1)
