@@ -330,12 +330,12 @@ next8_D() {
 # all of them take about 25 min, past one lease once the machine's start is paid):
 # (E) issue 23: PPO-LPPO-adv, wide64 and wide64e8k (wide64's transitions from 8 192 envs x 1 step per epoch)
 #     compiled at once, then timed one after another on one card (~4 min): does the wider env batch bring
-#     wide64 to PPO's wall time (next7: 1.14x)?
+#     wide64 to PPO's wall time (next7: 1.14x)? E_ARMS="ppo wide64e8k" for a short lease
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics;
 #     ltd3info), (D) next8's code A/B (BASE_COMMIT).
 next9_E() {
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ppo wide64 wide64e8k )
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-ppo wide64 wide64e8k} )
 }
 next9_F() {
   rm -f $R/TRAINED
