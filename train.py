@@ -27,7 +27,7 @@ from mjx_assist.training.run_log import ProgressBar
 STARTS = ("staggered", "lockstep")
 TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size",
              "pi_lr", "q_lr", "info_every", "info_lr", "matmul_precision",
-             "compute_dtype", "update_unroll", "stacked_critics")
+             "compute_dtype", "update_unroll", "stacked_critics", "fused_agents")
 LTD3_FLAGS = ("info_every", "info_lr")
 
 
@@ -69,6 +69,8 @@ def parse(argv=None):
                      "parameters and losses stay float32); default float32")
     td3.add_argument("--update-unroll", type=int, help="update-scan steps per loop iteration (fewer host round "
                      "trips on a GPU; the same updates to float rounding); default 1")
+    td3.add_argument("--fused-agents", action="store_true", default=None, help="td3-td3: both agents' updates as "
+                     "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding)")
     td3.add_argument("--stacked-critics", action="store_true", default=None, help="the twin critics as one network "
                      "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "

@@ -64,6 +64,11 @@ speed() {
       # wide64 from 8 192 envs x 1 step per epoch (the same transitions and updates; gpu_td3_ab.sh's wide64e8k)
       wide64e8k) $B --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
         > $R/bench_train_wide64e8k.log 2>&1 ;;
+      # wide64 and wide64e8k with both agents' updates fused into one program (td3.fused_agents)
+      wide64fuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        --fused-agents > $R/bench_train_wide64fuse.log 2>&1 ;;
+      wide64e8kfuse) $B --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
+        --fused-agents > $R/bench_train_wide64e8kfuse.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -330,12 +335,13 @@ next8_D() {
 # all of them take about 25 min, past one lease once the machine's start is paid):
 # (E) issue 23: PPO-LPPO-adv, wide64 and wide64e8k (wide64's transitions from 8 192 envs x 1 step per epoch)
 #     compiled at once, then timed one after another on one card (~4 min): does the wider env batch bring
-#     wide64 to PPO's wall time (next7: 1.14x)? E_ARMS="ppo wide64e8k" for a short lease
+#     wide64 to PPO's wall time (next7: 1.14x)? And both agents' updates fused (wide64fuse, wide64e8kfuse:
+#     td3.fused_agents, the same updates)? E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics;
 #     ltd3info), (D) next8's code A/B (BASE_COMMIT).
 next9_E() {
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-ppo wide64 wide64e8k} )
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-ppo wide64 wide64e8k wide64fuse wide64e8kfuse} )
 }
 next9_F() {
   rm -f $R/TRAINED

@@ -410,6 +410,54 @@ def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products():
     assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.stacked_critics
 
 
+class UnevenProbeEnv(ProbeEnv):
+    """The probe task with agents of different widths: the receiver sees more (4) and acts less (1) than the
+    caregiver (3, 3), so fusing their updates pads each agent along one of its axes."""
+
+    def __init__(self):
+        self.obs_size = {"robot": 3, "human": 4}
+        self.action_size = {"robot": 3, "human": 1}
+
+    def _obs(self, key, step):
+        o = super()._obs(key, step)["robot"]
+        return {"robot": o, "human": jnp.concatenate([o, o[1:2] ** 2])}
+
+
+def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path):
+    """td3.fused_agents: both agents' networks zero-padded to common widths and updated in one vmapped program
+    train exactly what the two separate updates train (same seeds, same draws: parameters, optimiser states,
+    targets and metrics to float rounding after 4 epochs of updates), with padding on both agents, their
+    update step has fewer matrix products, and the padding never leaks: the stored networks keep their own
+    widths. A method with a latent is refused."""
+    def trainer_of(fused):
+        cfg = probe_cfg(tmp_path, f"fused{fused}", td3=dataclasses.replace(SMALL, fused_agents=fused),
+                        total_steps=16 * 10 * 5)
+        trainer = make_trainer(cfg, UnevenProbeEnv())
+        return trainer, trainer.init(0)
+
+    runs = {}
+    for fused in (False, True):
+        trainer, carry = trainer_of(fused)
+        dots = trainer._epoch_jit.lower(carry).as_text().count("stablehlo.dot_general")
+        carry, m = trainer.run(carry, 5)
+        runs[fused] = (carry.agents, m, dots)
+    (agents, m, dots), (agents_f, m_f, dots_f) = runs[False], runs[True]
+    assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
+    assert jax.tree.structure(agents) == jax.tree.structure(agents_f)
+    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_f)):
+        assert x.shape == y.shape
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+    assert agents_f["human"].params["pi"]["params"]["ReluMLP_0"]["Dense_0"]["kernel"].shape[-2] == 4
+    assert agents_f["human"].params["pi"]["params"]["ReluMLP_0"]["Dense_2"]["kernel"].shape[-1] == 1
+    for k in m:
+        np.testing.assert_allclose(m[k], m_f[k], rtol=1e-4, atol=1e-5, err_msg=k)
+    # the rollout's products are the same; the update's, two agents' worth, are one agent's
+    assert dots_f < dots
+    with pytest.raises(ValueError, match="fused_agents"):
+        probe_cfg(tmp_path, method="td3-ltd3", td3=dataclasses.replace(SMALL, fused_agents=True))
+    assert script("train").parse(["--method", "td3-td3", "--fused-agents", "--run-dir", "/tmp/x"])[0].td3.fused_agents
+
+
 def test_bfloat16_compute_keeps_float32_parameters_and_close_losses():
     # mixed precision: the same float32 parameters from the same key, float32 outputs, bf16 activations
     f32 = TD3Learner(3, 2, dataclasses.replace(SMALL, hidden=(256, 256)), latent_dim=2)

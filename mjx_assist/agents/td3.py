@@ -42,9 +42,12 @@ def info_weights(min_q, clip: float):
     return jnp.clip(e / jnp.mean(e), 1.0 - clip, 1.0 + clip)
 
 
-def smoothed_target_action(target_action, key, noise: float, noise_clip: float):
-    """Target policy smoothing: the target actor's action plus clipped Gaussian noise, clipped to the limits."""
-    eps = jnp.clip(noise * jax.random.normal(key, target_action.shape), -noise_clip, noise_clip)
+def smoothed_target_action(target_action, key, noise: float, noise_clip: float, normal=None):
+    """Target policy smoothing: the target actor's action plus clipped Gaussian noise, clipped to the limits.
+    `normal`: the standard normal draws to scale (default: drawn from `key`; fused updates draw them beforehand,
+    at each agent's own width)."""
+    normal = jax.random.normal(key, target_action.shape) if normal is None else normal
+    eps = jnp.clip(noise * normal, -noise_clip, noise_clip)
     return jnp.clip(target_action + eps, -ACTION_LIMIT, ACTION_LIMIT)
 
 
@@ -115,10 +118,11 @@ class TD3Learner:
 
     # ---------------------------------------------------------------------------------------------- losses
     def critic_loss(self, q_params, target, batch, key):
-        """batch: obs, action, reward, next_obs, terminal, z (leaves [N, ...]). Returns (loss, metrics)."""
+        """batch: obs, action, reward, next_obs, terminal, z (leaves [N, ...]), and optionally target_normal, the
+        smoothing noise's standard normal draws (then `key` is not used). Returns (loss, metrics)."""
         c = self.cfg
         next_action = smoothed_target_action(self.pi_net.apply(target["pi"], batch["next_obs"], batch["z"]), key,
-                                             c.target_noise, c.noise_clip)
+                                             c.target_noise, c.noise_clip, batch.get("target_normal"))
         q1_t, q2_t = self.q_net.apply(target["q"], batch["next_obs"], next_action, batch["z"])
         y = batch["reward"] + c.gamma * (1.0 - batch["terminal"]) * jnp.minimum(q1_t, q2_t)
         y = jax.lax.stop_gradient(y)

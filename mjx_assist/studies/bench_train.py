@@ -140,6 +140,8 @@ def parse(argv=None):
                    "iteration); default 1")
     p.add_argument("--stacked-critics", action="store_true", help="TD3 methods: td3.stacked_critics (the twin "
                    "critics as one network over stacked parameters)")
+    p.add_argument("--fused-agents", action="store_true", help="TD3 methods: td3.fused_agents (both agents' "
+                   "updates as one program over zero-padded networks; td3-td3 only)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
@@ -161,7 +163,8 @@ def parse(argv=None):
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
                              ("branchless_delay", False if args.branch_delay else None),
                              ("update_unroll", args.update_unroll),
-                             ("stacked_critics", True if args.stacked_critics else None))
+                             ("stacked_critics", True if args.stacked_critics else None),
+                             ("fused_agents", True if args.fused_agents else None))
            if v is not None}
     return args, td3
 
@@ -210,6 +213,8 @@ def main(argv=None):
                                     "td3_update_unroll": cfg.td3.update_unroll
                                     if METHODS[method].off_policy else None,
                                     "td3_stacked_critics": cfg.td3.stacked_critics
+                                    if METHODS[method].off_policy else None,
+                                    "td3_fused_agents": cfg.td3.fused_agents
                                     if METHODS[method].off_policy else None}) + "\n")
 
 

@@ -18,6 +18,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_assist.agents import replay
+from mjx_assist.agents.fused import FusedUpdate
 from mjx_assist.config import MATMUL_PRECISIONS
 from mjx_assist.training.base import TrainCarry, TrainerBase
 from mjx_assist.training.rollout import AGENTS
@@ -110,12 +111,18 @@ class OffPolicyTrainer(TrainerBase):
                                       replay.sample(buffer, k_info, batch), k_update, count, actor)
             return update
 
+        fused = FusedUpdate(self.learners, AGENTS) if self.cfg.td3.fused_agents else None
+
         def one_update(states, i, actor):
+            k = {a: jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[a]) for a in AGENTS}
+            if fused:  # states: both agents' padded and stacked (fused.py)
+                batches = {a: jax.vmap(lambda b, key, a=a: fused.batch(a, b, key, batch))(buffers[a], k[a])
+                           for a in AGENTS}
+                return fused(states, batches, first + i, actor)
             out = {}
             for agent in AGENTS:
-                k = jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[agent])
                 out[agent] = jax.vmap(one_seed(self.learners[agent], actor), (0, 0, 0, None))(
-                    states[agent], buffers[agent], k, first + i)
+                    states[agent], buffers[agent], k[agent], first + i)
             return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
 
         def body(states, j):
@@ -143,8 +150,10 @@ class OffPolicyTrainer(TrainerBase):
         def run(states):
             # the dots traced inside take td3.matmul_precision (the env's and the actors' keep JAX's setting)
             with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
-                states, per_update = jax.lax.scan(body, states, jnp.arange(n // period),
-                                                  unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
+                carried = fused.stack(states) if fused else states
+                carried, per_update = jax.lax.scan(body, carried, jnp.arange(n // period),
+                                                   unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
+                states = fused.unstack(carried) if fused else carried
                 if period > 1:  # [n / period, period, S] -> [n, S], in update order
                     per_update = jax.tree.map(lambda x: x.reshape((n,) + x.shape[2:]), per_update)
             return states, {a: summary(m) for a, m in per_update.items()}
