@@ -13,6 +13,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 die() { echo "gpu_prepare.sh: $*" >&2; exit 1; }
 [ -d .whl ] || die "no .whl: build it with ../shared/scripts/gpu-wheelhouse.sh .whl"
+# the snapshot is HEAD's, so code edited but not committed would stay behind unseen (2026-12-24: a flag added
+# after the snapshot ended its arm on the GPU, after its compile)
+git diff --quiet HEAD -- mjx_assist assets pyproject.toml train.py eval.py \
+  || die "the code has uncommitted changes: commit them first (the GPU gets HEAD's snapshot)"
 for t in "$@"; do [ -f "$t" ] || die "no such file: $t"; done
 for d in /.runs/ /.whl0/; do grep -qx "$d" .git/info/exclude 2>/dev/null || echo "$d" >> .git/info/exclude; done
 # wheels staged in .whl0 by an earlier preparation come back first, then are set aside again if need be
