@@ -133,6 +133,8 @@ profiles() {
         > $R/bench_profile_wide64warpdet.log 2>&1 ;;
       # the twin critics stacked (td3.stacked_critics): does the GPU program run fewer kernels, and is it idle less?
       wide64stack) $B $W --stacked-critics --profile $T/wide64stack > $R/bench_profile_wide64stack.log 2>&1 ;;
+      # both agents' updates in one program (td3.fused_agents): half the update kernels, and less idle?
+      wide64fuse) $B $W --fused-agents --profile $T/wide64fuse > $R/bench_profile_wide64fuse.log 2>&1 ;;
       # the update scan unrolled 4 steps per loop iteration (td3.update_unroll): fewer host round trips
       wide64u4) $B $W --update-unroll 4 --profile $T/wide64u4 > $R/bench_profile_wide64u4.log 2>&1 ;;
       wide64warpu4) $B $W --impl warp --update-unroll 4 --profile $T/wide64warpu4 \
@@ -304,8 +306,9 @@ next7_D() {
 # (A) issue 22: warp_profile at 32 768 and 65 536 envs with its layer 1 fixed (each timed call from the resets;
 #     until 2026-12-24 it timed contact-free states), with the kernels of each layer (--device-trace): what
 #     Warp's physics costs with the env's contacts, alone and through JAX (~4 min);
-# (B) issue 23: where wide64's epoch goes with and without stacked critics (bench_train --profile, compiled at
-#     once, profiled alone): next7 timed them equal; does the stacked program run fewer kernels (~3 min)?
+# (B) issue 23: where wide64's epoch goes with and without stacked critics, and with both agents' updates fused
+#     (bench_train --profile, compiled at once, profiled alone): next7 timed the first two equal; does either
+#     program run fewer kernels, and idle less (~4 min)?
 # (C) issue 23: ltd3info (next7's part D, which the device time cut off) trained and evaluated (~6 min).
 # (D) the Warp env at 32 768 envs, HEAD's code against another commit's (.whl/basecode: gpu_prepare.sh with
 #     BASE_COMMIT), alternating processes, two rounds (~3 min on a fresh machine). 2026-12-24 timed 0631d95 (the
@@ -317,7 +320,7 @@ next8_A() {
   log "warp_profile rc=$?"
 }
 next8_B() {
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64stack )
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.6 profiles_cached wide64 wide64stack wide64fuse )
 }
 next8_D() {
   [ -d /tmp/whl/basecode ] || { log "next8 D: no .whl/basecode (gpu_prepare.sh with BASE_COMMIT)"; return; }
@@ -338,8 +341,8 @@ next8_D() {
 #     wide64 to PPO's wall time (next7: 1.14x)? And both agents' updates fused (wide64fuse, wide64e8kfuse:
 #     td3.fused_agents, the same updates)? E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
-# (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics;
-#     ltd3info), (D) next8's code A/B (BASE_COMMIT).
+# (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics and
+#     fused updates; ltd3info), (D) next8's code A/B (BASE_COMMIT).
 next9_E() {
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-ppo wide64 wide64e8k wide64fuse wide64e8kfuse} )
 }
