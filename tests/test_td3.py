@@ -430,8 +430,8 @@ def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path):
     update step has fewer matrix products, and the padding never leaks: the stored networks keep their own
     widths. A method with a latent is refused."""
     def trainer_of(fused):
-        cfg = probe_cfg(tmp_path, f"fused{fused}", td3=dataclasses.replace(SMALL, fused_agents=fused),
-                        total_steps=16 * 10 * 5)
+        td3 = dataclasses.replace(SMALL, fused_agents=fused, average_polyak=0.9)  # the actor's average padded too
+        cfg = probe_cfg(tmp_path, f"fused{fused}", td3=td3, total_steps=16 * 10 * 5)
         trainer = make_trainer(cfg, UnevenProbeEnv())
         return trainer, trainer.init(0)
 
@@ -443,7 +443,7 @@ def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path):
         runs[fused] = (carry.agents, m, dots)
     (agents, m, dots), (agents_f, m_f, dots_f) = runs[False], runs[True]
     assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
-    assert jax.tree.structure(agents) == jax.tree.structure(agents_f)
+    assert jax.tree.structure(agents) == jax.tree.structure(agents_f) and agents_f["human"].average is not None
     for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_f)):
         assert x.shape == y.shape
         np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
