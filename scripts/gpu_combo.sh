@@ -341,6 +341,7 @@ next8_D() {
 #     wide64 to PPO's wall time (next7: 1.14x)? And both agents' updates fused (wide64fuse, wide64e8kfuse:
 #     td3.fused_agents, the same updates)? E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
+#     F_ARMS="wide64e8k wide64e8kfuse" trains the fused arm beside it, on the same seeds
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics and
 #     fused updates; ltd3info), (D) next8's code A/B (BASE_COMMIT).
 next9_E() {
@@ -348,7 +349,7 @@ next9_E() {
 }
 next9_F() {
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS=wide64e8k AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="${F_ARMS:-wide64e8k}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 # next8 and next9 share their parts (next9's E and F added); each job has its default order
 case "${JOB:-}" in next8|next9)
