@@ -188,11 +188,11 @@ class TD3Config:
     where the updates wait on kernel launches (docs/benchmarks.md). Their independent initial values are drawn
     differently, so a seed's run is not the unstacked one's. Full checkpoints keep the layout they were saved in."""
     fused_agents: bool = False
-    """Both agents' updates as one program, vmapped over an agent axis: the narrower agent's networks padded with
-    zeros to the wider one's observation and action widths, which zero inputs and outputs keep at zero
-    (agents/fused.py), so each update step runs one set of kernels instead of two, for a GPU where the
-    updates wait on kernel launches (docs/benchmarks.md). The same updates to float rounding
-    (tests/test_td3.py); TD3-TD3 only (a latent's embedding has no padding)."""
+    """Both agents' updates as one program, vmapped over an agent axis: each agent's networks padded with zeros
+    to the wider observation and action widths (and an LTD3 receiver's latent, embedding and posterior given
+    to the caregiver as zeros), which zero inputs and outputs keep at zero (agents/fused.py), so each update
+    step runs one set of kernels instead of two, for a GPU where the updates wait on kernel launches
+    (docs/benchmarks.md). The same updates to float rounding (tests/test_td3.py)."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;
@@ -307,8 +307,8 @@ class TrainConfig:
         for name, hidden in [("td3.hidden", t.hidden), ("td3.posterior_hidden", t.posterior_hidden)]:
             _check(len(hidden) > 0 and all(isinstance(h, int) and h > 0 for h in hidden),
                    f"{name} must be positive integers, got {hidden!r}")
-        _check(not t.fused_agents or (METHODS[self.method].robot, METHODS[self.method].human) == ("td3", "td3"),
-               f"td3.fused_agents fuses two plain TD3 learners (td3-td3), not {self.method}'s")
+        _check(not t.fused_agents or METHODS[self.method].off_policy,
+               f"td3.fused_agents fuses the TD3 methods' updates; {self.method} has none")
         if METHODS[self.method].off_policy:
             _check(self.steps_per_epoch <= t.replay_size,
                    f"an epoch's {self.steps_per_epoch} transitions exceed td3.replay_size ({t.replay_size})")

@@ -411,27 +411,31 @@ def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products():
 
 
 class UnevenProbeEnv(ProbeEnv):
-    """The probe task with agents of different widths: the receiver sees more (4) and acts less (1) than the
-    caregiver (3, 3), so fusing their updates pads each agent along one of its axes."""
+    """The probe task with agents of different widths: the caregiver sees more (4) and acts less (1) than the
+    receiver (3, 3), as on Jaco the caregiver sees more, so fusing their updates pads each agent along one of
+    its axes, and an LTD3 receiver's latent embedding (min(obs, embed_max) units) too."""
 
     def __init__(self):
-        self.obs_size = {"robot": 3, "human": 4}
-        self.action_size = {"robot": 3, "human": 1}
+        self.obs_size = {"robot": 4, "human": 3}
+        self.action_size = {"robot": 1, "human": 3}
 
     def _obs(self, key, step):
         o = super()._obs(key, step)["robot"]
-        return {"robot": o, "human": jnp.concatenate([o, o[1:2] ** 2])}
+        return {"robot": jnp.concatenate([o, o[1:2] ** 2]), "human": o}
 
 
-def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path):
+@pytest.mark.parametrize("method", ["td3-td3", "td3-ltd3-adv"])
+def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path, method):
     """td3.fused_agents: both agents' networks zero-padded to common widths and updated in one vmapped program
     train exactly what the two separate updates train (same seeds, same draws: parameters, optimiser states,
-    targets and metrics to float rounding after 4 epochs of updates), with padding on both agents, their
-    update step has fewer matrix products, and the padding never leaks: the stored networks keep their own
-    widths. A method with a latent is refused."""
+    targets and metrics to float rounding after 4 epochs of updates; LTD3's probe runs amplify rounding, a 1e-7
+    relative change of the receiver's initial parameters reaching 6e-5 by a 5th), with padding on both agents;
+    with an LTD3 receiver the caregiver gets a zero latent, embedding and posterior, and the receiver's information
+    step and the adversary run as they do unfused. Their update step has fewer matrix products, and the
+    padding never leaks: the stored networks keep their own widths. A PPO method is refused."""
     def trainer_of(fused):
         td3 = dataclasses.replace(SMALL, fused_agents=fused, average_polyak=0.9)  # the actor's average padded too
-        cfg = probe_cfg(tmp_path, f"fused{fused}", td3=td3, total_steps=16 * 10 * 5)
+        cfg = probe_cfg(tmp_path, f"fused{fused}", method=method, td3=td3, total_steps=16 * 10 * 4)
         trainer = make_trainer(cfg, UnevenProbeEnv())
         return trainer, trainer.init(0)
 
@@ -439,7 +443,7 @@ def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path):
     for fused in (False, True):
         trainer, carry = trainer_of(fused)
         dots = trainer._epoch_jit.lower(carry).as_text().count("stablehlo.dot_general")
-        carry, m = trainer.run(carry, 5)
+        carry, m = trainer.run(carry, 4)
         runs[fused] = (carry.agents, m, dots)
     (agents, m, dots), (agents_f, m_f, dots_f) = runs[False], runs[True]
     assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
@@ -447,15 +451,21 @@ def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path):
     for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_f)):
         assert x.shape == y.shape
         np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
-    assert agents_f["human"].params["pi"]["params"]["ReluMLP_0"]["Dense_0"]["kernel"].shape[-2] == 4
-    assert agents_f["human"].params["pi"]["params"]["ReluMLP_0"]["Dense_2"]["kernel"].shape[-1] == 1
+    pi = agents_f["human"].params["pi"]["params"]["ReluMLP_0"]
+    latent = trainer.learners["human"].latent_dim
+    assert pi["Dense_0"]["kernel"].shape[-2] == 3 + (3 if latent else 0) and pi["Dense_2"]["kernel"].shape[-1] == 3
+    assert agents_f["robot"].params["pi"]["params"]["ReluMLP_0"]["Dense_2"]["kernel"].shape[-1] == 1
+    assert "LatentEmbed_0" not in agents_f["robot"].params["pi"]["params"] and "info" not in agents_f["robot"].params
+    assert set(m) == set(m_f) and ("train/human/info_steps" in m) == bool(latent)
     for k in m:
         np.testing.assert_allclose(m[k], m_f[k], rtol=1e-4, atol=1e-5, err_msg=k)
     # the rollout's products are the same; the update's, two agents' worth, are one agent's
     assert dots_f < dots
-    with pytest.raises(ValueError, match="fused_agents"):
-        probe_cfg(tmp_path, method="td3-ltd3", td3=dataclasses.replace(SMALL, fused_agents=True))
-    assert script("train").parse(["--method", "td3-td3", "--fused-agents", "--run-dir", "/tmp/x"])[0].td3.fused_agents
+    if method == "td3-td3":
+        with pytest.raises(ValueError, match="fused_agents"):
+            probe_cfg(tmp_path, method="ppo-lppo", td3=dataclasses.replace(SMALL, fused_agents=True))
+        cli = script("train")
+        assert cli.parse(["--method", "td3-td3", "--fused-agents", "--run-dir", "/tmp/x"])[0].td3.fused_agents
 
 
 def test_bfloat16_compute_keeps_float32_parameters_and_close_losses():

@@ -1,14 +1,16 @@
 """Both agents' TD3 updates as one vmapped program (td3.fused_agents): half the kernels of an update step.
 
-The caregiver's and the receiver's networks differ only in their input and output widths (observation and
-action sizes), so each is padded with zeros to the wider of the two and the pair is stacked on a leading
-agent axis. Zero weights on zero-padded inputs and outputs stay zero under TD3's update: a padded input
-(observation or action) is zero in every sample, so its weights get no gradient; a padded actor output is
-tanh(0) = 0 and reaches the critic only through its zero weights, so it gets none either; the target
-smoothing noise of a padded action is zero (drawn beforehand at the agent's own width, as the unfused update
-draws it); and Adam moves no parameter whose gradients have all been zero. So the fused update is the two
-separate updates, to float rounding, from the same states and draws (tests/test_td3.py). Plain TD3 only: a
-latent's embedding would need padding of its own.
+The caregiver's and the receiver's networks differ only in their widths (observation, action, and for an LTD3
+receiver its latent, the latent's embedding and the posterior), so each is padded with zeros to a common
+learner's widths and the pair is stacked on a leading agent axis. Zero weights on zero-padded inputs and
+outputs stay zero under the update: a padded input (observation, action, latent or embedding unit) is zero in
+every sample, so its weights get no gradient; a padded output (an actor's action, an embedding unit, a
+posterior's latent) is zero and reaches the next layer only through zero weights, so it gets none either
+(ReLU's and tanh's value at 0 is 0); the target smoothing noise of a padded action is zero (drawn beforehand at
+the agent's own width, as the unfused update draws it); and Adam moves no parameter whose gradients have all
+been zero. An agent without a latent gets a zero latent, embedding and posterior: its posterior's estimate is
+then 0 = z, so its information step has zero gradients and changes nothing. So the fused update is the two
+separate updates, to float rounding, from the same states and draws (tests/test_td3.py).
 """
 
 from __future__ import annotations
@@ -19,10 +21,7 @@ import jax.numpy as jnp
 from mjx_assist.agents import replay
 from mjx_assist.agents.td3 import TD3Learner, TD3State
 
-
-def widths(learners: dict) -> tuple[int, int]:
-    """The padded (observation, action) widths: the larger of the agents'."""
-    return (max(lrn.obs_dim for lrn in learners.values()), max(lrn.action_dim for lrn in learners.values()))
+_INFO_METRICS = ("info_loss", "info_mse", "info_step")
 
 
 def _fit(x, n: int, axis: int):
@@ -34,46 +33,65 @@ def _fit(x, n: int, axis: int):
     return jnp.pad(x, pad)
 
 
-def _resize(x, shape, critic: bool, obs: tuple[int, int], act: tuple[int, int]):
-    """One parameter (or optimiser moment) of an agent's network at another agent's widths: obs and act are
-    (from, to). An actor's differing axis is its input (observation) or output (action) and grows or shrinks at
-    its end; a critic's is its input [observation, action], whose two blocks each do."""
-    if x.shape == tuple(shape):
-        return x
-    axis = next(i for i, (a, b) in enumerate(zip(x.shape, shape)) if a != b)
-    if not critic:
-        return _fit(x, shape[axis], axis)
-    (o_from, o_to), (a_from, a_to) = obs, act
-    obs_block = jax.lax.slice_in_dim(x, 0, o_from, axis=axis)
-    act_block = jax.lax.slice_in_dim(x, o_from, o_from + a_from, axis=axis)
-    return jnp.concatenate([_fit(obs_block, o_to, axis), _fit(act_block, a_to, axis)], axis=axis)
+def _refit(x, axis: int, source: list[int], target: list[int]):
+    """x's blocks along axis (sizes `source`, in order) each cut or zero-padded to its size in `target`."""
+    starts = [sum(source[:i]) for i in range(len(source))]
+    return jnp.concatenate([_fit(jax.lax.slice_in_dim(x, s, s + n, axis=axis), m, axis)
+                            for s, n, m in zip(starts, source, target)], axis=axis)
+
+
+def _blocks(path: tuple[str, ...], lrn: TD3Learner) -> dict[int, list[int]]:
+    """{axis: block sizes} of one parameter (or optimiser moment) of `lrn`, on its axes that depend on the
+    agent's widths; path: the dict keys from the network ("pi", "q" or "info") down to the leaf."""
+    net, layer = path[0], path[-2]
+    obs, act, latent = lrn.obs_dim, lrn.action_dim, lrn.latent_dim
+    embed = lrn.pi_net.embed_units if latent else 0
+    if any(k.startswith("LatentEmbed") for k in path):  # z -> embedding
+        return {-2: [latent], -1: [embed]} if path[-1] == "kernel" else {-1: [embed]}
+    last = f"Dense_{len(lrn.cfg.posterior_hidden if net == 'info' else lrn.cfg.hidden)}"
+    inputs = {"pi": [obs, embed], "q": [obs, embed, act], "info": [obs, act]}[net]
+    outputs = {"pi": [act], "q": [1], "info": [latent]}[net]
+    out = {}
+    if layer == "Dense_0" and path[-1] == "kernel":
+        out[-2] = inputs
+    if layer == last:
+        out[-1] = outputs
+    return out
 
 
 def _resize_state(state: TD3State, source: TD3Learner, target: TD3Learner) -> TD3State:
-    """One seed's state of `source`'s networks in `target`'s widths (padding or its inverse)."""
-    shapes = jax.eval_shape(target.init, jax.random.PRNGKey(0))
-    obs, act = (source.obs_dim, target.obs_dim), (source.action_dim, target.action_dim)
+    """One seed's state of `source`'s networks at `target`'s widths: each leaf's width-dependent blocks cut or
+    zero-padded, and what `source` lacks (a latent's embedding, a posterior and its optimiser) zeros."""
+    have = {jax.tree_util.keystr(p): x for p, x in jax.tree_util.tree_flatten_with_path(state)[0]}
 
-    def tree(t, s, critic):
-        return jax.tree.map(lambda x, sh: _resize(x, sh.shape, critic, obs, act), t, s)
+    def leaf(path, shape):
+        x = have.get(jax.tree_util.keystr(path))
+        if x is None:
+            return jnp.zeros(shape.shape, shape.dtype)
+        keys = [k.key for k in path if isinstance(k, jax.tree_util.DictKey)]
+        if x.shape == shape.shape or "params" not in keys:  # an optimiser's step count
+            return x
+        at = keys.index("params")
+        net = ["pi", *keys[at:]] if at == 0 else keys[at - 1:]  # the average (no net key) is an actor
+        src, tgt = _blocks(tuple(net), source), _blocks(tuple(net), target)
+        for axis in src:
+            x = _refit(x, axis, src[axis], tgt[axis])
+        return x
 
-    def nets(d, s):  # {"pi": ..., "q": ...}: the actor's and the critics' parameters or optimiser states
-        return {k: tree(v, s[k], k == "q") for k, v in d.items()}
-
-    average = None if state.average is None else tree(state.average, shapes.average, False)
-    return TD3State(params=nets(state.params, shapes.params), target=nets(state.target, shapes.target),
-                    opt=nets(state.opt, shapes.opt), average=average)
+    return jax.tree_util.tree_map_with_path(leaf, jax.eval_shape(target.init, jax.random.PRNGKey(0)))
 
 
 class FusedUpdate:
     """Update i of both agents and every seed in one vmapped program over padded, stacked states."""
 
     def __init__(self, learners: dict, agents: tuple[str, ...]):
-        if any(lrn.latent_dim for lrn in learners.values()):
-            raise ValueError("td3.fused_agents fuses plain TD3 learners only (no latent)")
         self.learners, self.agents = learners, agents
-        obs, act = widths(learners)
-        self.padded = TD3Learner(obs, act, learners[agents[0]].cfg)
+        obs = max(lrn.obs_dim for lrn in learners.values())
+        act = max(lrn.action_dim for lrn in learners.values())
+        latent = max(lrn.latent_dim for lrn in learners.values())
+        self.padded = TD3Learner(obs, act, learners[agents[0]].cfg, latent_dim=latent)
+        # the embedding's width is min(obs, embed_max): the padded one's is at least every agent's
+        self._widths = {"obs": obs, "next_obs": obs, "action": act, "target_normal": act, "z": latent}
 
     def stack(self, states: dict) -> TD3State:
         """{agent: state [S, ...]} -> one padded state [A, S, ...] (agents in self.agents' order)."""
@@ -86,21 +104,25 @@ class FusedUpdate:
                     jax.tree.map(lambda x, i=i: x[i], stacked))
                 for i, a in enumerate(self.agents)}
 
-    def batch(self, agent: str, buffer, key, n: int) -> dict:
-        """One seed's batch of `agent`'s transitions, drawn as the unfused update draws it (the same key split),
-        with its target smoothing draws, padded to the fused widths."""
-        lrn = self.learners[agent]
-        k_batch, _, k_update = jax.random.split(key, 3)
+    def batches(self, agent: str, buffer, key, n: int) -> tuple[dict, dict]:
+        """One seed's update batch and information batch of `agent`'s transitions, drawn as the unfused update
+        draws them (the same key split), the first with its target smoothing draws, padded to the fused widths."""
+        k_batch, k_info, k_update = jax.random.split(key, 3)
         b = replay.sample(buffer, k_batch, n)
-        b["target_normal"] = jax.random.normal(k_update, (n, lrn.action_dim))
-        obs, act = self.padded.obs_dim, self.padded.action_dim
-        widths_of = {"obs": obs, "next_obs": obs, "action": act, "target_normal": act}
-        return {k: _fit(v, widths_of[k], -1) if k in widths_of else v for k, v in b.items()}
+        b["target_normal"] = jax.random.normal(k_update, (n, self.learners[agent].action_dim))
+        return self._pad(b), self._pad(replay.sample(buffer, k_info, n))
+
+    def _pad(self, batch: dict) -> dict:
+        return {k: _fit(v, self._widths[k], -1) if k in self._widths else v for k, v in batch.items()}
 
     def __call__(self, stacked: TD3State, batches: dict, count, actor):
-        """One update of the stacked state on {agent: batch [S, N, ...]}; returns the state and
-        {agent: metrics [S]}."""
-        batch = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
-        one = lambda s, b: self.padded.update(s, b, b, None, count, actor)  # noqa: E731 (no latent: no info batch)
-        stacked, m = jax.vmap(jax.vmap(one))(stacked, batch)
-        return stacked, {a: jax.tree.map(lambda x, i=i: x[i], m) for i, a in enumerate(self.agents)}
+        """One update of the stacked state on {agent: (batch, info batch) [S, N, ...]}; returns the state and
+        {agent: metrics [S]} (an agent without a latent reports no information step)."""
+        both = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
+        one = lambda s, b: self.padded.update(s, b[0], b[1], None, count, actor)  # noqa: E731
+        stacked, m = jax.vmap(jax.vmap(one))(stacked, both)
+        out = {}
+        for i, a in enumerate(self.agents):
+            keep = [k for k in m if self.learners[a].latent_dim or k not in _INFO_METRICS]
+            out[a] = {k: m[k][i] for k in keep}
+        return stacked, out

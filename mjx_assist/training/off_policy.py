@@ -116,7 +116,7 @@ class OffPolicyTrainer(TrainerBase):
         def one_update(states, i, actor):
             k = {a: jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[a]) for a in AGENTS}
             if fused:  # states: both agents' padded and stacked (fused.py)
-                batches = {a: jax.vmap(lambda b, key, a=a: fused.batch(a, b, key, batch))(buffers[a], k[a])
+                batches = {a: jax.vmap(lambda b, key, a=a: fused.batches(a, b, key, batch))(buffers[a], k[a])
                            for a in AGENTS}
                 return fused(states, batches, first + i, actor)
             out = {}
