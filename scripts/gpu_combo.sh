@@ -42,6 +42,8 @@ speed() {
       td3ppo) $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1 ;;
       b4k) $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1 ;;
       ltd3adv) $B --method td3-ltd3-adv > $R/bench_train_ltd3adv.log 2>&1 ;;
+      # the same with both agents' updates in one program (td3.fused_agents; the fast preset's 1 024 updates)
+      ltd3advfuse) $B --method td3-ltd3-adv --fused-agents > $R/bench_train_ltd3advfuse.log 2>&1 ;;
       # TD3-TD3's preset with the loops and branches of the update scan as CUDA graphs too, and with no CUDA
       # graphs at all: do its 1 024 small sequential updates per epoch pay for launches and host syncs?
       cmdbuf) XLA_FLAGS="--xla_gpu_enable_command_buffer=+WHILE,+CONDITIONAL" $B --method td3-td3 > $R/bench_train_cmdbuf.log 2>&1 ;;
@@ -338,14 +340,16 @@ next8_D() {
 # all of them take about 25 min, past one lease once the machine's start is paid):
 # (E) issue 23: PPO-LPPO-adv, wide64 and wide64e8k (wide64's transitions from 8 192 envs x 1 step per epoch)
 #     compiled at once, then timed one after another on one card (~4 min): does the wider env batch bring
-#     wide64 to PPO's wall time (next7: 1.14x)? And both agents' updates fused (wide64fuse, wide64e8kfuse:
-#     td3.fused_agents, the same updates)? E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease
+#     wide64 to PPO's wall time (next7: 1.14x)? And both agents' updates fused (wide64fuse, wide64e8kfuse,
+#     and TD3-LTD3-adv's fast preset, ltd3adv and ltd3advfuse: td3.fused_agents, the same updates)?
+#     E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease (~8 min for all seven)
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
 #     F_ARMS="wide64e8k wide64e8kfuse" trains the fused arm beside it, on the same seeds
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics and
 #     fused updates; ltd3info), (D) next8's code A/B (BASE_COMMIT).
 next9_E() {
-  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-ppo wide64 wide64e8k wide64fuse wide64e8kfuse} )
+  local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
+  ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-$arms} )
 }
 next9_F() {
   rm -f $R/TRAINED
