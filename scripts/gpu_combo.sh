@@ -66,6 +66,12 @@ speed() {
       # wide64 from 8 192 envs x 1 step per epoch (the same transitions and updates; gpu_td3_ab.sh's wide64e8k)
       wide64e8k) $B --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
         > $R/bench_train_wide64e8k.log 2>&1 ;;
+      # wide64e8k's draws per transition from 16 384 envs x 1 step (twice the transitions and updates per epoch):
+      # the rollout's idle per step (kernel gaps) spread over twice the envs again
+      wide64e16k) $B --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
+        > $R/bench_train_wide64e16k.log 2>&1 ;;
+      wide64e16kfuse) $B --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents > $R/bench_train_wide64e16kfuse.log 2>&1 ;;
       # wide64 and wide64e8k with both agents' updates fused into one program (td3.fused_agents)
       wide64fuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents > $R/bench_train_wide64fuse.log 2>&1 ;;
@@ -342,7 +348,8 @@ next8_D() {
 #     compiled at once, then timed one after another on one card (~4 min): does the wider env batch bring
 #     wide64 to PPO's wall time (next7: 1.14x)? And both agents' updates fused (wide64fuse, wide64e8kfuse,
 #     and TD3-LTD3-adv's fast preset, ltd3adv and ltd3advfuse: td3.fused_agents, the same updates)?
-#     E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease (~8 min for all seven)
+#     E_ARMS="ppo wide64e8k wide64e8kfuse" for a short lease (~8 min for all seven); wide64e16k and
+#     wide64e16kfuse (16 384 envs x 1 step) on request, trained as F_ARMS=wide64e16k
 # (F) issue 23: wide64e8k trained (3 seeds x 2 M) and evaluated (~5 min): does it learn as wide64 does (83.5)?
 #     F_ARMS="wide64e8k wide64e8kfuse" trains the fused arm beside it, on the same seeds
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics and

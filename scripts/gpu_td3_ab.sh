@@ -40,6 +40,8 @@ declare -A FLAGS=(
   # wide64's transitions and updates from 8 192 envs × 1 step per epoch instead of 4 096 × 2: the env's batch
   # past its saturation (half the rollout's loop iterations and their idle); does it learn as wide64 does?
   [wide64e8k]="$J --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625"
+  # wide64e8k's draws per transition from 16 384 envs x 1 step: twice the transitions and updates per epoch
+  [wide64e16k]="$J --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625"
   # the same with both agents' updates in one program (td3.fused_agents: the same updates to float rounding)
   [wide64e8kfuse]="$J --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per

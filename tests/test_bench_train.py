@@ -108,7 +108,7 @@ def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_af
     assert {"wide64", "wide64b8k", "wide64b16k", "wide64b16kstack", "b4k", "wide128"} <= set(compared)
     # a fused arm times its unfused twin's run with both agents' updates in one program, nothing else changed
     parsed = {n: bench_train.parse(a) for n, a in arms}
-    for fused in ("wide64fuse", "wide64e8kfuse", "ltd3advfuse"):
+    for fused in ("wide64fuse", "wide64e8kfuse", "wide64e16kfuse", "ltd3advfuse"):
         (a, td3), (b, td3_b) = parsed[fused], parsed[fused.removesuffix("fuse")]
         assert td3 == {**td3_b, "fused_agents": True}, fused
         assert (a.num_envs, a.steps_per_env, a.method) == (b.num_envs, b.steps_per_env, b.method), fused

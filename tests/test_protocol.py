@@ -683,8 +683,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
-                         "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "ltd3", "ltd3info", "ltd3adv",
-                         "ppowarp"}
+                         "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k", "ltd3",
+                         "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -723,6 +723,10 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert (e8k.run.num_envs, e8k.run.steps_per_env) == (8192, 1) and e8k.steps_per_epoch == w64.steps_per_epoch
     assert e8k.updates_per_epoch == w64.updates_per_epoch and e8k.td3 == w64.td3
     assert dataclasses.replace(e8k, run=w64.run) == w64
+    # wide64e16k: wide64e8k's draws per transition over twice the envs (so twice the transitions and updates)
+    e16k = cfgs["wide64e16k"]
+    assert (e16k.run.num_envs, e16k.run.steps_per_env) == (16384, 1) and e16k.td3 == e8k.td3
+    assert e16k.updates_per_epoch == 2 * e8k.updates_per_epoch and dataclasses.replace(e16k, run=e8k.run) == e8k
     fuse = cfgs["wide64e8kfuse"]  # wide64e8k with both agents' updates in one program (the same updates)
     assert fuse.td3 == dataclasses.replace(e8k.td3, fused_agents=True) and not e8k.td3.fused_agents
     assert dataclasses.replace(fuse, td3=e8k.td3, run=e8k.run) == e8k
@@ -754,7 +758,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
-                     "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "ltd3info": [],
+                     "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
+                     "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
