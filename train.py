@@ -69,7 +69,7 @@ def parse(argv=None):
                      "parameters and losses stay float32); default float32")
     td3.add_argument("--update-unroll", type=int, help="update-scan steps per loop iteration (fewer host round "
                      "trips on a GPU; the same updates to float rounding); default 1")
-    td3.add_argument("--fused-agents", action="store_true", default=None, help="td3-td3: both agents' updates as "
+    td3.add_argument("--fused-agents", action="store_true", default=None, help="both agents' updates as "
                      "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding)")
     td3.add_argument("--stacked-critics", action="store_true", default=None, help="the twin critics as one network "
                      "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")

@@ -18,7 +18,6 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from mjx_assist.agents import replay
 from mjx_assist.agents.td3 import TD3Learner, TD3State
 
 _INFO_METRICS = ("info_loss", "info_mse", "info_step")
@@ -89,8 +88,8 @@ class FusedUpdate:
         obs = max(lrn.obs_dim for lrn in learners.values())
         act = max(lrn.action_dim for lrn in learners.values())
         latent = max(lrn.latent_dim for lrn in learners.values())
+        # its embedding's width, min(obs, embed_max), is at least every agent's
         self.padded = TD3Learner(obs, act, learners[agents[0]].cfg, latent_dim=latent)
-        # the embedding's width is min(obs, embed_max): the padded one's is at least every agent's
         self._widths = {"obs": obs, "next_obs": obs, "action": act, "target_normal": act, "z": latent}
 
     def stack(self, states: dict) -> TD3State:
@@ -104,15 +103,14 @@ class FusedUpdate:
                     jax.tree.map(lambda x, i=i: x[i], stacked))
                 for i, a in enumerate(self.agents)}
 
-    def batches(self, agent: str, buffer, key, n: int) -> tuple[dict, dict]:
-        """One seed's update batch and information batch of `agent`'s transitions, drawn as the unfused update
-        draws them (the same key split), the first with its target smoothing draws, padded to the fused widths."""
-        k_batch, k_info, k_update = jax.random.split(key, 3)
-        b = replay.sample(buffer, k_batch, n)
-        b["target_normal"] = jax.random.normal(k_update, (n, self.learners[agent].action_dim))
-        return self._pad(b), self._pad(replay.sample(buffer, k_info, n))
+    def pad(self, agent: str, batch: dict, info_batch: dict, key) -> tuple[dict, dict]:
+        """One seed's update batch and information batch of `agent`'s transitions padded to the fused widths, the
+        first with the target smoothing draws the unfused update makes from `key` (at the agent's own width)."""
+        n = batch["reward"].shape[0]
+        batch = {**batch, "target_normal": jax.random.normal(key, (n, self.learners[agent].action_dim))}
+        return self._fit(batch), self._fit(info_batch)
 
-    def _pad(self, batch: dict) -> dict:
+    def _fit(self, batch: dict) -> dict:
         return {k: _fit(v, self._widths[k], -1) if k in self._widths else v for k, v in batch.items()}
 
     def __call__(self, stacked: TD3State, batches: dict, count, actor):

@@ -141,7 +141,7 @@ def parse(argv=None):
     p.add_argument("--stacked-critics", action="store_true", help="TD3 methods: td3.stacked_critics (the twin "
                    "critics as one network over stacked parameters)")
     p.add_argument("--fused-agents", action="store_true", help="TD3 methods: td3.fused_agents (both agents' "
-                   "updates as one program over zero-padded networks; td3-td3 only)")
+                   "updates as one program over zero-padded networks)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "

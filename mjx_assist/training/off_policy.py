@@ -104,11 +104,14 @@ class OffPolicyTrainer(TrainerBase):
         # first is a multiple of n, so with n a multiple of the delay, update i's actor step is known from i
         period = delay if self.cfg.td3.branchless_delay and n % delay == 0 else 1
 
+        def draw(buffer, key):
+            """One seed's update batch, information batch and update key (the fused update draws the same)."""
+            k_batch, k_info, k_update = jax.random.split(key, 3)
+            return replay.sample(buffer, k_batch, batch), replay.sample(buffer, k_info, batch), k_update
+
         def one_seed(learner, actor):
             def update(state, buffer, key, count):
-                k_batch, k_info, k_update = jax.random.split(key, 3)
-                return learner.update(state, replay.sample(buffer, k_batch, batch),
-                                      replay.sample(buffer, k_info, batch), k_update, count, actor)
+                return learner.update(state, *draw(buffer, key), count, actor)
             return update
 
         fused = FusedUpdate(self.learners, AGENTS) if self.cfg.td3.fused_agents else None
@@ -116,7 +119,7 @@ class OffPolicyTrainer(TrainerBase):
         def one_update(states, i, actor):
             k = {a: jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[a]) for a in AGENTS}
             if fused:  # states: both agents' padded and stacked (fused.py)
-                batches = {a: jax.vmap(lambda b, key, a=a: fused.batches(a, b, key, batch))(buffers[a], k[a])
+                batches = {a: jax.vmap(lambda b, key, a=a: fused.pad(a, *draw(b, key)))(buffers[a], k[a])
                            for a in AGENTS}
                 return fused(states, batches, first + i, actor)
             out = {}
