@@ -354,16 +354,28 @@ next8_D() {
 #     F_ARMS="wide64e8k wide64e8kfuse" trains the fused arm beside it, on the same seeds
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics and
 #     fused updates; ltd3info), (D) next8's code A/B (BASE_COMMIT).
+# JOB=next10: next9 after its part E (2026-12-24: wide64e8k fused took 1.03x PPO's wall time, unfused 1.12x on
+# the same H200), the same parts with other arms, most decisive first (PARTS, default "E F A B"; ~25 min):
+# (E) PPO-LPPO-adv, wide64e8kfuse, wide64e16k and wide64e16kfuse (16 384 envs x 1 step, 256 updates per epoch:
+#     the same draws per transition, half the rollout's launches per transition) compiled at once, then timed
+#     one after another (~7 min): does the wider batch with fused updates come under PPO's wall time?
+# (F) wide64e8kfuse and wide64e16kfuse trained side by side (3 seeds x 2 M each) and evaluated (~6 min): do
+#     they learn as wide64 does (83.5)?
+# (A), (B): next8's (warp_profile with layer 1 fixed, issue 22; the kernels of wide64, wide64stack, wide64fuse).
+# E_ARMS and F_ARMS override each part's arms, as in next9.
 next9_E() {
   local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
+  [ $JOB = next10 ] && arms="ppo wide64e8kfuse wide64e16k wide64e16kfuse"
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-$arms} )
 }
 next9_F() {
+  local arms=wide64e8k
+  [ $JOB = next10 ] && arms="wide64e8kfuse wide64e16kfuse"
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS="${F_ARMS:-wide64e8k}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="${F_ARMS:-$arms}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
-# next8 and next9 share their parts (next9's E and F added); each job has its default order
-case "${JOB:-}" in next8|next9)
+# next8, next9 and next10 share their parts (next9's E and F added); each job has its default order
+case "${JOB:-}" in next8|next9|next10)
   [ $JOB = next8 ] && default="A B C" || default="E F A B"
   # parts A and D need warp-lang (calls 2-5 carry it); the others run on MJX-JAX and start at once
   case " ${PARTS:-$default} " in

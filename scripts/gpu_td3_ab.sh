@@ -44,6 +44,8 @@ declare -A FLAGS=(
   [wide64e16k]="$J --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625"
   # the same with both agents' updates in one program (td3.fused_agents: the same updates to float rounding)
   [wide64e8kfuse]="$J --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents"
+  # wide64e16k fused: the candidate for PPO's wall time (wide64e8kfuse took 1.03x PPO's on one H200)
+  [wide64e16kfuse]="$J --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per
   # epoch as wide64's: was it the draws or the targets' pace?
   [wide128tau]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 --polyak 0.99"

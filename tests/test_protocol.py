@@ -683,8 +683,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
-                         "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k", "ltd3",
-                         "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
+                         "wide64e16kfuse", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -730,6 +730,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     fuse = cfgs["wide64e8kfuse"]  # wide64e8k with both agents' updates in one program (the same updates)
     assert fuse.td3 == dataclasses.replace(e8k.td3, fused_agents=True) and not e8k.td3.fused_agents
     assert dataclasses.replace(fuse, td3=e8k.td3, run=e8k.run) == e8k
+    fuse16 = cfgs["wide64e16kfuse"]
+    assert fuse16.td3 == fuse.td3 and dataclasses.replace(fuse16, td3=e16k.td3, run=e16k.run) == e16k
     # wide128tau: wide128 with its targets moving as far per epoch as wide64's, nothing else changed
     tau, w128 = cfgs["wide128tau"], cfgs["wide128"]
     moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (tau, w64)]
@@ -759,7 +761,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
-                     "ltd3info": [],
+                     "wide64e16kfuse": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
