@@ -359,8 +359,10 @@ next8_D() {
 # (E) PPO-LPPO-adv, wide64e8kfuse, wide64e16k and wide64e16kfuse (16 384 envs x 1 step, 256 updates per epoch:
 #     the same draws per transition, half the rollout's launches per transition) compiled at once, then timed
 #     one after another (~7 min): does the wider batch with fused updates come under PPO's wall time?
-# (F) wide64e8kfuse and wide64e16kfuse trained side by side (3 seeds x 2 M each) and evaluated (~6 min): do
-#     they learn as wide64 does (83.5)?
+# (F) the paper's three TD3 rows in wide64e16kfuse's settings, trained side by side (3 seeds each: TD3-TD3 and
+#     TD3-LTD3 2 M, TD3-LTD3-adv 6 M; each ~19 GB by CPU's buffer assignment, 8.3 GB state and 10.4 GB
+#     temporaries) and evaluated (~12 min): do they learn at the
+#     paper's level (66.6, 72.8, 77.4) as the fast preset's do (119.0, 102.4, 101.3)?
 # (A), (B): next8's (warp_profile with layer 1 fixed, issue 22; the kernels of wide64, wide64stack, wide64fuse).
 # E_ARMS and F_ARMS override each part's arms, as in next9.
 next9_E() {
@@ -370,9 +372,10 @@ next9_E() {
 }
 next9_F() {
   local arms=wide64e8k
-  [ $JOB = next10 ] && arms="wide64e8kfuse wide64e16kfuse"
+  local mem=0.8
+  [ $JOB = next10 ] && arms="wide64e16kfuse ltd3e16kfuse ltd3adve16kfuse" mem=0.93
   rm -f $R/TRAINED
-  ( cd $ROOT && ARMS="${F_ARMS:-$arms}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
+  ( cd $ROOT && ARMS="${F_ARMS:-$arms}" AB_MEM=$mem NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 # next8, next9 and next10 share their parts (next9's E and F added); each job has its default order
 case "${JOB:-}" in next8|next9|next10)
