@@ -355,7 +355,8 @@ next8_D() {
 # (A), (B), (C): next8's (warp_profile with layer 1 fixed; wide64's kernels with and without stacked critics and
 #     fused updates; ltd3info), (D) next8's code A/B (BASE_COMMIT).
 # JOB=next10: next9 after its part E (2026-12-24: wide64e8k fused took 1.03x PPO's wall time, unfused 1.12x on
-# the same H200), the same parts with other arms, most decisive first (PARTS, default "E F A B"; ~25 min):
+# the same H200), the same parts with other arms and a part G, most decisive first (PARTS, default "E F G A B";
+# ~30 min, so a lease may end in A or B):
 # (E) PPO-LPPO-adv, wide64e8kfuse, wide64e16k and wide64e16kfuse (16 384 envs x 1 step, 256 updates per epoch:
 #     the same draws per transition, half the rollout's launches per transition) compiled at once, then timed
 #     one after another (~7 min): does the wider batch with fused updates come under PPO's wall time?
@@ -363,8 +364,18 @@ next8_D() {
 #     TD3-LTD3 2 M, TD3-LTD3-adv 6 M; each ~19 GB by CPU's buffer assignment, 8.3 GB state and 10.4 GB
 #     temporaries) and evaluated (~12 min): do they learn at the
 #     paper's level (66.6, 72.8, 77.4) as the fast preset's do (119.0, 102.4, 101.3)?
+# (G) issue 22: Jaco's Warp env with 3 and 2 Newton iterations beside the shipped 4, at 32 768 and 65 536 envs,
+#     one process per variant (a fourth env in one process once failed to capture Warp's graph; ~4 min): what
+#     fewer iterations buy (what they cost the task: studies/variant_fidelity.py, docs/fidelity.md)
 # (A), (B): next8's (warp_profile with layer 1 fixed, issue 22; the kernels of wide64, wide64stack, wide64fuse).
-# E_ARMS and F_ARMS override each part's arms, as in next9.
+# E_ARMS and F_ARMS override each part's arms, as in next9. Default PARTS for next10: "E F G A B".
+next10_G() {
+  local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 65536 --steps 25 --repeats 3"
+  for v in faithful iterations_3 iterations_2; do
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $be --variant $v --out $R/bench_iterations.jsonl > $R/bench_iterations_$v.log 2>&1
+    log "bench warp $v rc=$?"
+  done
+}
 next9_E() {
   local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
   [ $JOB = next10 ] && arms="ppo wide64e8kfuse wide64e16k wide64e16kfuse"
@@ -379,18 +390,18 @@ next9_F() {
 }
 # next8, next9 and next10 share their parts (next9's E and F added); each job has its default order
 case "${JOB:-}" in next8|next9|next10)
-  [ $JOB = next8 ] && default="A B C" || default="E F A B"
-  # parts A and D need warp-lang (calls 2-5 carry it); the others run on MJX-JAX and start at once
+  case $JOB in next8) default="A B C" ;; next9) default="E F A B" ;; *) default="E F G A B" ;; esac
+  # parts A, D and G need warp-lang (calls 2-5 carry it); the others run on MJX-JAX and start at once
   case " ${PARTS:-$default} " in
-    *" A "*|*" D "*) warp_studies_setup ;;
+    *" A "*|*" D "*|*" G "*) warp_studies_setup ;;
     *) ROOT=$PWD; jax_studies_setup
        export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0 ;;
   esac
   for part in ${PARTS:-$default}; do
     log "$JOB part $part"
     case $part in
-      A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; E) next9_E ;; F) next9_F ;;
-      *) log "$JOB: no part $part (A-F)" ;;
+      A) next8_A ;; B) next8_B ;; C) next7_D ;; D) next8_D ;; E) next9_E ;; F) next9_F ;; G) next10_G ;;
+      *) log "$JOB: no part $part (A-G)" ;;
     esac
   done
   touch $R/DONE

@@ -516,3 +516,23 @@ def test_warp_deterministic_kernels_are_the_processs_and_step_as_the_default_on_
     old = json.loads(cfg.to_json())
     del old["env"]["warp_deterministic"]
     assert TrainConfig.from_json(json.dumps(old)).env.warp_deterministic is False
+
+
+def test_variant_fidelity_pairs_each_scene_with_the_shipped_one(capsys):
+    """variant_fidelity plays the shipped scene and a variant from the same resets and action draws. The
+    shipped scene paired with itself differs by nothing; with one Newton iteration instead of four the food no
+    longer stays on the spoon, and the noisy scripted feeder, which feeds all eight particles in the shipped
+    scene (64 of 64 episodes on CPU, docs/fidelity.md), feeds fewer in every episode."""
+    from mjx_assist.studies import variant_fidelity
+
+    variant_fidelity.main(["--impl", "warp", "--variant", "iterations_1", "--envs", "2", "--policy", "feeder"])
+    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    assert [(r["impl"], r["variant"]) for r in rows] == [("warp", "faithful"), ("warp", "iterations_1")]
+    same, cheap = rows
+    assert all(d == {"mean": 0.0, "se": 0.0, "max_abs": 0.0} for d in same["diff"].values())
+    assert same["same_as_reference"] == {"eaten": 2, "spilled": 2, "hit": 2} and same["mean"]["eaten"] == 8
+    assert cheap["same_as_reference"]["eaten"] == 0 and cheap["diff"]["eaten"]["mean"] < 0
+    assert cheap["diff"]["eaten"]["max_abs"] <= 8 and cheap["mean"]["overflow"] == 0
+    with pytest.raises(SystemExit):
+        variant_fidelity.main(["--envs", "1"])
+    assert "--envs must be at least 2" in capsys.readouterr().err

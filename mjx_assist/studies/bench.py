@@ -46,6 +46,9 @@ def _no_food_food(m):
 VARIANTS = {
     "faithful": None,
     "iterations_1": lambda m: setattr(m.opt, "iterations", 1),
+    # 2 and 3 of the scene's 4 Newton iterations: the candidates that might keep the task (variant_fidelity.py)
+    "iterations_2": lambda m: setattr(m.opt, "iterations", 2),
+    "iterations_3": lambda m: setattr(m.opt, "iterations", 3),
     "ls_iterations_1": lambda m: setattr(m.opt, "ls_iterations", 1),
     "elliptic": lambda m: setattr(m.opt, "cone", mujoco.mjtCone.mjCONE_ELLIPTIC),
     "no_food_food": _no_food_food,
