@@ -49,8 +49,9 @@ declare -A FLAGS=(
   # TD3-LTD3 (2 M) and TD3-LTD3-adv (6 M) with wide64e16kfuse's settings, the actor's average kept at the pace
   # of the preset's in env steps (0.9998 per actor step there: 5 000 actor steps, ~82 k env steps a seed; here
   # 640 actor steps): with it, the paper's three TD3 rows in the candidate preset. At 3 x 16 384 envs the
-  # training state is ~8.3 GB (the envs' MJX data, CPU's buffer assignment), so only the final checkpoint is
-  # full: three runs' full checkpoints every 100 epochs would fill half the GPU machine's disk
+  # training state is ~8.3 GB in memory (mostly the envs' MJX data, by CPU's buffer assignment; on disk the env
+  # state compresses, by how much at this size is unmeasured), so only the final checkpoint is full: no
+  # mid-run writes of several GB from three runs at once (a run cannot resume across leases anyway)
   [ltd3e16kfuse]="$J --method td3-ltd3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   [ltd3adve16kfuse]="$J --method td3-ltd3-adv --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per
