@@ -16,8 +16,8 @@ import argparse
 import jax
 import numpy as np
 
-from mjx_assist.envs import IMPLS, ROBOTS, make_env
-from mjx_assist.studies.bench import VARIANTS
+from mjx_assist.envs import IMPLS, ROBOTS
+from mjx_assist.studies.bench import VARIANTS, bench_env
 from mjx_assist.studies.jsonl import emit
 from mjx_assist.studies.rollout import make_episodes, scripted_policy
 
@@ -27,8 +27,8 @@ COUNTS = ("eaten", "spilled", "hit")  # per-episode counts: how many episodes en
 
 def episodes(robot: str, impl: str, variant: str, envs: int, policy: str, noise: float, seed: int) -> dict:
     """Per-episode sums (KEYS) of `envs` episodes of one configuration."""
-    env = make_env(robot, model_edit=VARIANTS[variant], impl=impl, worlds=envs if impl == "warp" else None)
-    run = make_episodes(env, envs, scripted_policy(policy, env, noise if policy == "feeder" else 0.0))
+    env = bench_env(robot, envs, variant, impl)
+    run = make_episodes(env, envs, scripted_policy(policy, env, noise))  # only the feeder reads its noise
     sums = jax.device_get(run(jax.random.PRNGKey(seed)))
     return {k: np.asarray(sums[k], np.float64) for k in KEYS}
 
@@ -39,7 +39,7 @@ def compare(ref: dict, other: dict) -> dict:
     diff = {k: other[k] - ref[k] for k in KEYS}
     return {
         "mean": {k: float(other[k].mean()) for k in KEYS},
-        "diff": {k: {"mean": float(d.mean()), "se": float(d.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0,
+        "diff": {k: {"mean": float(d.mean()), "se": float(d.std(ddof=1) / np.sqrt(n)),
                      "max_abs": float(np.abs(d).max())} for k, d in diff.items()},
         "same_as_reference": {k: int((other[k] == ref[k]).sum()) for k in COUNTS},
     }
