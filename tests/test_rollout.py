@@ -12,6 +12,7 @@ from mjx_assist.config import TrainConfig
 from mjx_assist.envs.feeding import FeedingState
 from mjx_assist.envs.wrappers import BatchedAutoReset
 from mjx_assist.training import Trainer
+from mjx_assist.training.run_log import short_run_note
 
 LENGTH = 200
 
@@ -100,17 +101,23 @@ def test_every_step_lines_up(lppo_rollout):
     assert traj["done"].sum() >= S * B // 2
 
 
+def counted_ends(traj, stagger):
+    """[T, S, B]: the steps where an episode that counts ends. An episode counts if it started at a reset:
+    every env's first one in lockstep, only env 0's when staggered."""
+    counted = traj["done"].copy()
+    if stagger:
+        starts = np.arange(counted.shape[2]) % LENGTH
+        for b in range(counted.shape[2]):
+            first_end = np.flatnonzero(traj["done"][:, 0, b])[0]
+            counted[first_end, :, b] = starts[b] == 0
+    return counted
+
+
 def test_staggered_first_episodes_are_not_counted(lppo_rollout):
     stagger, (_, _, traj, stats) = lppo_rollout
     _, S, B = traj["done"].shape
     clock = np.rint(traj["obs"]["robot"][..., 0] * LENGTH).astype(int)
-    # an episode counts if it started at a reset: every env's first one in lockstep, only env 0's when staggered
-    counted = traj["done"].copy()
-    if stagger:
-        starts = np.arange(B) % LENGTH
-        for b in range(B):
-            first_end = np.flatnonzero(traj["done"][:, 0, b])[0]
-            counted[first_end, :, b] = starts[b] == 0
+    counted = counted_ends(traj, stagger)
     np.testing.assert_array_equal(stats["episodes"], counted.sum((0, 2)))
     # the metrics average the counted episodes' returns: reconstruct them from the rewards
     for s in range(S):
@@ -124,6 +131,18 @@ def test_staggered_first_episodes_are_not_counted(lppo_rollout):
                     returns.append(traj["reward"][begin:e + 1, s, b].sum())
                 begin = e + 1
         assert stats["return"][s] == pytest.approx(sum(returns), rel=1e-4)
+
+
+def test_short_run_note_warns_exactly_when_no_counted_episode_ends(lppo_rollout):
+    # a run of n steps an env logs a training return iff a counted episode ends in its first n steps
+    stagger, (_, _, traj, _) = lppo_rollout
+    counted = counted_ends(traj, stagger)
+    for n in range(1, counted.shape[0] + 1):
+        note = short_run_note(1, n, LENGTH)
+        assert (note is None) == bool(counted[:n].any()), (n, note)
+        if note:
+            assert f"each env plays {n} steps" in note and f"{LENGTH}-step episode" in note
+    assert short_run_note(123, 1, 200) and not short_run_note(2, 100, 200)  # epochs x steps an epoch
 
 
 def test_staggered_starts_end_few_episodes_per_step():

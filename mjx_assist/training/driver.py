@@ -86,6 +86,9 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
         primary = sharding.is_primary()
 
         trainer = _trainer_for(cfg, env)
+        if primary and (short := run_log.short_run_note(cfg.num_epochs, cfg.run.steps_per_env,
+                                                        trainer.env.episode_steps)):
+            run_log.note(short)
         carry = trainer.init(cfg.run.seed)
         if resume:  # from the newest checkpoint that reads; newer, unreadable ones are set aside and named
             carry = store.restore_readable(carry, log=run_log.note if primary else None,
