@@ -72,6 +72,10 @@ speed() {
         > $R/bench_train_wide64e16k.log 2>&1 ;;
       wide64e16kfuse) $B --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents > $R/bench_train_wide64e16kfuse.log 2>&1 ;;
+      # TD3-LTD3-adv in wide64e8kfuse's settings beside PPO-LPPO-adv, and PPO-PPO (TD3-TD3's own PPO row)
+      ltd3adve8kfuse) $B --method td3-ltd3-adv --num-envs 8192 --steps-per-env 1 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents > $R/bench_train_ltd3adve8kfuse.log 2>&1 ;;
+      ppoppo) $B --method ppo-ppo > $R/bench_train_ppoppo.log 2>&1 ;;
       # wide64 and wide64e8k with both agents' updates fused into one program (td3.fused_agents)
       wide64fuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents > $R/bench_train_wide64fuse.log 2>&1 ;;
@@ -369,6 +373,13 @@ next8_D() {
 #     fewer iterations buy (what they cost the task: studies/variant_fidelity.py, docs/fidelity.md)
 # (A), (B): next8's (warp_profile with layer 1 fixed, issue 22; the kernels of wide64, wide64stack, wide64fuse).
 # E_ARMS and F_ARMS override each part's arms, as in next9. Default PARTS for next10: "E F G A B".
+# JOB=next11: next10 after its parts E and F (2026-12-24, one H200: wide64e16kfuse took 1.03x PPO's wall time,
+# wide64e8kfuse 1.01x; the 2 M rows from 16 384 envs did not learn, each env playing 123 steps, fewer than one
+# episode), default PARTS "E F G" (~27 min):
+# (E) PPO-LPPO-adv, PPO-PPO, wide64e8kfuse, wide64fuse (4 096 x 2, wide64 learned 83.5; its fused timing was
+#     lost with a machine) and TD3-LTD3-adv in wide64e8kfuse's settings, compiled at once, then timed (~8 min);
+# (F) the three TD3 rows from 8 192 envs x 1 step (246 steps an env at 2 M), trained and evaluated (~12 min);
+# (G) next10's (its iterations_3 at 65 536 envs and iterations_2 were not reached).
 next10_G() {
   local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 65536 --steps 25 --repeats 3"
   for v in faithful iterations_3 iterations_2; do
@@ -379,18 +390,20 @@ next10_G() {
 next9_E() {
   local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
   [ $JOB = next10 ] && arms="ppo wide64e8kfuse wide64e16k wide64e16kfuse"
+  [ $JOB = next11 ] && arms="ppo ppoppo wide64e8kfuse wide64fuse ltd3adve8kfuse"
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-$arms} )
 }
 next9_F() {
   local arms=wide64e8k
   local mem=0.8
   [ $JOB = next10 ] && arms="wide64e16kfuse ltd3e16kfuse ltd3adve16kfuse" mem=0.93
+  [ $JOB = next11 ] && arms="wide64e8kfuse ltd3e8kfuse ltd3adve8kfuse" mem=0.93
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS="${F_ARMS:-$arms}" AB_MEM=$mem NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 # next8, next9 and next10 share their parts (next9's E and F added); each job has its default order
-case "${JOB:-}" in next8|next9|next10)
-  case $JOB in next8) default="A B C" ;; next9) default="E F A B" ;; *) default="E F G A B" ;; esac
+case "${JOB:-}" in next8|next9|next10|next11)
+  case $JOB in next8) default="A B C" ;; next9) default="E F A B" ;; next10) default="E F G A B" ;; *) default="E F G" ;; esac
   # parts A, D and G need warp-lang (calls 2-5 carry it); the others run on MJX-JAX and start at once
   case " ${PARTS:-$default} " in
     *" A "*|*" D "*|*" G "*) warp_studies_setup ;;

@@ -43,7 +43,7 @@ declare -A FLAGS=(
   # wide64e8k's draws per transition from 16 384 envs x 1 step: twice the transitions and updates per epoch
   [wide64e16k]="$J --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625"
   # the same with both agents' updates in one program (td3.fused_agents: the same updates to float rounding)
-  [wide64e8kfuse]="$J --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents"
+  [wide64e8kfuse]="$J --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --full-checkpoint-every 1000"
   # wide64e16k fused: the candidate for PPO's wall time (wide64e8kfuse took 1.03x PPO's on one H200)
   [wide64e16kfuse]="$J --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --full-checkpoint-every 1000"
   # TD3-LTD3 (2 M) and TD3-LTD3-adv (6 M) with wide64e16kfuse's settings, the actor's average kept at the pace
@@ -53,6 +53,11 @@ declare -A FLAGS=(
   # state compresses, by how much at this size is unmeasured), so only the final checkpoint is full: no
   # mid-run writes of several GB from three runs at once (a run cannot resume across leases anyway)
   [ltd3e16kfuse]="$J --method td3-ltd3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
+  # the same three rows from 8 192 envs x 1 step (JOB=next11): at 16 384 envs a 2 M run gives each env 123
+  # steps, fewer than one 200-step episode, and TD3-TD3 and TD3-LTD3 did not learn (28.4, -1.8; 2026-12-24);
+  # here 246 steps an env (1.2 episodes), and the actor's average at the same pace in env steps
+  [ltd3e8kfuse]="$J --method td3-ltd3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
+  [ltd3adve8kfuse]="$J --method td3-ltd3-adv --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   [ltd3adve16kfuse]="$J --method td3-ltd3-adv --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per
   # epoch as wide64's: was it the draws or the targets' pace?
