@@ -39,6 +39,7 @@ def test_default_job_zero_policy(tmp_path):
         (("mjx_assist.studies.render", "--robot", "kuka"), "unknown robot 'kuka'"),
         (("mjx_assist.evaluation.cli", "--checkpoint", "r", "--diversity", "2"),
          "--diversity takes a corner in (0, 1], got 2.0"),
+        (("mjx_assist.studies.episode_phases", "no_such_run"), "no_such_run is not a run directory (no config.json)"),
     ],
 )
 def test_bad_arguments_one_line_error(args, message, capsys):

@@ -18,6 +18,7 @@ from mjx_assist.config import PPOConfig, TrainConfig
 from mjx_assist.evaluation import Engine, Pairing, episode_key
 from mjx_assist.evaluation.behaviour import behaviour_fn
 from mjx_assist.evaluation.fingerprint import code_version, env_fingerprint
+from mjx_assist.studies.episode_phases import phases
 from mjx_assist.studies.stepwise_eval import Stepwise
 
 ENV = ProbeEnv()
@@ -69,6 +70,23 @@ def test_engine_equals_the_per_pairing_loop_for_a_mix_of_networks(runs):
     assert engine.compiles == 1  # one program for 24 pairings of 2 caregiver and 4 receiver networks
     returns = np.array([r["return"] for r in fused])
     assert returns.shape == (len(pairings), EPISODES) and np.ptp(returns.mean(1)) > 1e-3  # pairings differ
+
+
+def test_episode_phases_split_eval_s_episodes_into_parts_that_add_up(runs):
+    run = runs["td3-ltd3"]
+    got = phases(run, EPISODES, parts=3)
+    assert got["bounds"] == [[0, 3], [3, 7], [7, 10]] and got["episodes"] == 2 * EPISODES
+    # eval.py's episodes: each caregiver seed with its own receiver on episode_key(0, seed)
+    ref = Engine(ENV, EPISODES).run([Pairing(run, s, run, s, episode_key(0, s)) for s in range(2)])
+    assert set(got["total"]) == set(ref[0]) - {"task_success"}
+    for k, total in got["total"].items():
+        assert total == pytest.approx(np.concatenate([r[k] for r in ref]).mean(), rel=1e-5, abs=1e-6), k
+        assert sum(got["mean"][k]) == pytest.approx(total, rel=1e-5, abs=1e-6), k
+    # one part per step: the first 3 steps are the first part of the split above
+    each = phases(run, EPISODES, parts=ENV.episode_steps)["mean"]["return"]
+    assert sum(each[:3]) == pytest.approx(got["mean"]["return"][0], rel=1e-5) and len(set(each)) > 1
+    with pytest.raises(ValueError, match="--parts must be in"):
+        phases(run, EPISODES, parts=ENV.episode_steps + 1)
 
 
 def test_chunks_and_segments_give_the_same_numbers_and_reuse_one_program(runs):

@@ -15,7 +15,8 @@ from mjx_assist.training import EPISODE_TERMS
 
 
 class Stepwise:
-    """`play(pairing)` -> the same dict as Engine.run gives for it (without states)."""
+    """`play(pairing)` -> the same dict as Engine.run gives for it (without states); `by_step=True` adds
+    "by_step": the return and each term at every step, [steps, episodes] (what studies/episode_phases reads)."""
 
     def __init__(self, env, episodes: int, deterministic: bool = True, behaviour=None):
         self.env, self.episodes, self.behaviour = env, episodes, behaviour
@@ -37,7 +38,7 @@ class Stepwise:
             self._acts[learners] = act
         return self._acts[learners]
 
-    def play(self, p) -> dict[str, np.ndarray]:
+    def play(self, p, by_step: bool = False) -> dict:
         learners = (p.caregiver.learners["robot"], p.receiver.learners["human"])
         act = self._act(learners)
         key_reset, key_z, key_act = jax.random.split(p.key, 3)
@@ -47,6 +48,7 @@ class Stepwise:
         state = self.reset(jax.random.split(key_reset, self.episodes))
         params_r, params_h = seed_params(p.caregiver, "robot", p.i), seed_params(p.receiver, "human", p.j)
         sums = {"return": 0.0, **{k: 0.0 for k in EPISODE_TERMS if k in state.metrics}}
+        steps = []
         for t in range(self.env.episode_steps):
             keys = jax.random.split(jax.random.fold_in(key_act, t))
             action = act(params_r, params_h, state.obs, z, keys)
@@ -56,5 +58,10 @@ class Stepwise:
                 new.update(self.behaviour_step(state, action))
                 sums.setdefault("behaviour", 0.0)
             sums = {k: v + new[k] for k, v in sums.items()}
+            if by_step:
+                steps.append({k: new[k] for k in sums if k != "behaviour"})
         sums["task_success"] = state.info["task_success"].astype(jnp.float32)
-        return {k: np.asarray(v) for k, v in sums.items()}
+        out = {k: np.asarray(v) for k, v in sums.items()}
+        if by_step:
+            out["by_step"] = {k: np.stack([np.asarray(s[k]) for s in steps]) for k in steps[0]}
+        return out

@@ -148,14 +148,14 @@ def note(line: str):
 
 def short_run_note(epochs: int, steps_per_env: int, episode_steps: int) -> str | None:
     """A warning for a run whose envs each play fewer steps than one episode (2026-12-24: 16 384 envs for 2 M
-    steps are 123 steps an env): no episode that began at a reset ends, so the training return is never
-    logged, and the replay holds first episodes alone, drawn by the earliest policies."""
+    steps are 123 steps an env, and TD3 did not learn): no episode that began at a reset ends, so the
+    training return is never logged, and the later steps of an episode are never trained on."""
     per_env = epochs * steps_per_env
     if per_env >= episode_steps:
         return None
     return (f"note: each env plays {per_env} steps in this run, fewer than one {episode_steps}-step episode: no "
-            f"episode from a reset ends, so no training return is logged (nan), and every transition comes from "
-            f"the envs' first episodes; fewer --num-envs give each env more steps")
+            f"episode from a reset ends, so no training return is logged (nan), and no state more than {per_env} "
+            f"steps past a reset is trained on; fewer --num-envs give each env more steps")
 
 
 def cpu_estimate(sps: float, num_seeds: int, steps_left: int, steps_per_epoch: int) -> str:
