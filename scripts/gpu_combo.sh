@@ -72,9 +72,10 @@ speed() {
         > $R/bench_train_wide64e16k.log 2>&1 ;;
       wide64e16kfuse) $B --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents > $R/bench_train_wide64e16kfuse.log 2>&1 ;;
-      # TD3-LTD3-adv in wide64e8kfuse's settings beside PPO-LPPO-adv, and PPO-PPO (TD3-TD3's own PPO row)
+      # TD3-LTD3-adv as gpu_td3_ab.sh trains it in wide64e8kfuse's settings (its actor's average included),
+      # beside PPO-LPPO-adv, and PPO-PPO (TD3-TD3's own PPO row)
       ltd3adve8kfuse) $B --method td3-ltd3-adv --num-envs 8192 --steps-per-env 1 --batch-size 4096 \
-        --update-ratio 0.015625 --fused-agents > $R/bench_train_ltd3adve8kfuse.log 2>&1 ;;
+        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3adve8kfuse.log 2>&1 ;;
       ppoppo) $B --method ppo-ppo > $R/bench_train_ppoppo.log 2>&1 ;;
       # wide64 and wide64e8k with both agents' updates fused into one program (td3.fused_agents)
       wide64fuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \

@@ -684,8 +684,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
-                         "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3", "ltd3info", "ltd3adv",
-                         "ppowarp"}
+                         "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
+                         "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -734,13 +734,18 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     fuse16 = cfgs["wide64e16kfuse"]
     assert fuse16.td3 == fuse.td3 and dataclasses.replace(fuse16, td3=e16k.td3, run=e16k.run) == e16k
     # at 3 x 16 384 envs a full checkpoint is ~8 GB: the candidate arms write only their final one in full
+    # (and so do the 8 192-env rows: about 4 GB in each of three runs at once)
     assert all(cfgs[n].run.full_checkpoint_every > cfgs[n].num_epochs
-               for n in ("wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse"))
-    # the LTD3 rows in wide64e16kfuse's settings: the protocol's TD3-LTD3 and TD3-LTD3-adv runs (their budgets,
-    # 2 M and 6 M) but for those settings and an actor's average as slow in env steps as the preset's
-    for name, row in (("ltd3e16kfuse", "ltd3"), ("ltd3adve16kfuse", "ltd3adv")):
+               for n in ("wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "wide64e8kfuse", "ltd3e8kfuse",
+                         "ltd3adve8kfuse"))
+    # the LTD3 rows in wide64e16kfuse's and wide64e8kfuse's settings: the protocol's TD3-LTD3 and TD3-LTD3-adv
+    # runs (their budgets, 2 M and 6 M) but for those settings and an actor's average as slow in env steps as
+    # the preset's
+    for name, row, base in (("ltd3e16kfuse", "ltd3", fuse16), ("ltd3adve16kfuse", "ltd3adv", fuse16),
+                            ("ltd3e8kfuse", "ltd3", fuse), ("ltd3adve8kfuse", "ltd3adv", fuse)):
         c, r = cfgs[name], cfgs[row]
-        assert c.td3 == dataclasses.replace(fuse16.td3, average_polyak=c.td3.average_polyak) and c.method == r.method
+        assert c.td3 == dataclasses.replace(base.td3, average_polyak=c.td3.average_polyak) and c.method == r.method
+        assert (c.run.num_envs, c.run.steps_per_env) == (base.run.num_envs, base.run.steps_per_env), name
         assert dataclasses.replace(c.run, num_envs=r.run.num_envs, steps_per_env=r.run.steps_per_env,
                                    run_dir=r.run.run_dir, full_checkpoint_every=r.run.full_checkpoint_every) == r.run
         per_env_step = [x.updates_per_epoch / x.td3.policy_delay / x.steps_per_epoch for x in (c, preset)]
@@ -775,7 +780,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
-                     "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3info": [],
+                     "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
+                     "ltd3adve8kfuse": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}

@@ -133,6 +133,8 @@ def parse(argv=None):
     p.add_argument("--update-ratio", type=float, help="TD3 methods: updates per transition; default: the preset's")
     p.add_argument("--polyak", type=float, help="TD3 methods: td3.polyak (no cost of its own: for the same config as "
                    "the run it times); default: the preset's")
+    p.add_argument("--average-polyak", type=float, help="TD3 methods: td3.average_polyak (a slow average of the "
+                   "actor kept beside it: one more update per actor step); default: the preset's (none)")
     p.add_argument("--compute-dtype", help="TD3 methods: td3.compute_dtype (float32, bfloat16); default float32")
     p.add_argument("--matmul-precision", help="TD3 methods: td3.matmul_precision of the updates (float32, "
                    "tensorfloat32, bf16); default: JAX's setting")
@@ -159,7 +161,7 @@ def parse(argv=None):
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
-                             ("polyak", args.polyak),
+                             ("polyak", args.polyak), ("average_polyak", args.average_polyak),
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
                              ("branchless_delay", False if args.branch_delay else None),
                              ("update_unroll", args.update_unroll),
