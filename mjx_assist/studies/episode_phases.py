@@ -6,9 +6,10 @@ The episodes of `eval.py --checkpoint RUN_DIR` (its start states and styles, det
 caregiver seed with its own receiver), played by the reference loop of `stepwise_eval`, whose sums the tests
 hold equal to the engine's on the probe task. On the feeding task, whose food is chaotic, the two programs'
 float rounding moves the sums a little (one TD3-TD3 run's 30 episodes: 80.05 here, 80.57 by eval.py).
-Reported per part of the 200 steps: the mean per episode of the return and of each reward term and count. Two runs with one total can differ in where it comes from. In the run this was
-written for (2026-12-24: 16 384 envs, 2 M steps, so each env played 123 steps in all), the food was eaten in
-the first quarter, as by the preset's run, and lost after it.
+Reported per part of the 200 steps: the mean per episode of the return and of each reward term and count.
+Two runs with one total can differ in where it comes from. In the run this was written for (2026-12-24:
+16 384 envs, 2 M steps, so each env played 123 steps in all), the food was eaten in the first quarter, as by
+the preset's run, and lost after it.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ def report(result: dict, keys=("return", "eaten", "spilled", "food", "distance")
     lines = [f"{'per episode':<12}{head}{'total':>10}"]
     for k in keys:
         if k in result["mean"]:
-            lines.append(f"{k:<12}" + "".join(f"{v:>14.2f}" for v in result["mean"][k]) + f"{result['total'][k]:>10.2f}")
+            parts = "".join(f"{v:>14.2f}" for v in result["mean"][k])
+            lines.append(f"{k:<12}{parts}{result['total'][k]:>10.2f}")
     return "\n".join(lines)
 
 
