@@ -22,19 +22,18 @@ import sys
 import numpy as np
 
 
-def phases(run, episodes: int = 10, parts: int = 4, seed: int = 0, receiver=None) -> dict:
+def phases(run, episodes: int = 10, parts: int = 4, seed: int = 0) -> dict:
     """{"bounds": [[first, end), ...] steps of each part, "mean": {term: [per part]}, "total": {term: ...}}:
-    the means per episode over all seeds' episodes. `run` (and `receiver`, default `run`) has LoadedRun's
+    the means per episode over all seeds' episodes, each seed with its own receiver. `run` has LoadedRun's
     interface."""
     from mjx_assist.evaluation import Pairing, episode_key
     from mjx_assist.studies.stepwise_eval import Stepwise
 
-    receiver = receiver or run
     steps = run.env.episode_steps
     if not 1 <= parts <= steps:
         raise ValueError(f"--parts must be in [1, {steps}] (the episode's steps), got {parts}")
     play = Stepwise(run.env, episodes)
-    by_step = [play.play(Pairing(run, s, receiver, s % receiver.num_seeds, episode_key(seed, s), None),
+    by_step = [play.play(Pairing(run, s, run, s, episode_key(seed, s), None),
                          by_step=True)["by_step"] for s in range(run.num_seeds)]
     terms = {k: np.concatenate([b[k] for b in by_step], axis=1) for k in by_step[0]}  # [steps, episodes]
     edges = np.linspace(0, steps, parts + 1).round().astype(int)
