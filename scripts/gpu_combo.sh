@@ -381,6 +381,13 @@ next8_D() {
 #     lost with a machine) and TD3-LTD3-adv in wide64e8kfuse's settings, compiled at once, then timed (~8 min);
 # (F) the three TD3 rows from 8 192 envs x 1 step (246 steps an env at 2 M), trained and evaluated (~12 min);
 # (G) next10's (its iterations_3 at 65 536 envs and iterations_2 were not reached).
+# JOB=next12: next11 after its part F (2026-12-24, one H200, the first machine taken back in part E): from 8 192
+# envs x 1 step the 2 M rows did not learn (TD3-TD3 -24.4, TD3-LTD3 -14.7; 246 steps an env). Default PARTS
+# "F E G" (~27 min):
+# (F) TD3-TD3 and TD3-LTD3 in wide64's layout, fused (wide64fuse, ltd3w64fuse, 2 M), and TD3-LTD3-adv from
+#     8 192 envs (ltd3adve8kfuse, 6 M: 732 steps an env), trained side by side and evaluated (~12 min);
+# (E) PPO-LPPO-adv, PPO-PPO, wide64, wide64fuse and ltd3adve8kfuse compiled at once, then timed (~8 min);
+# (G) next10's.
 next10_G() {
   local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 65536 --steps 25 --repeats 3"
   for v in faithful iterations_3 iterations_2; do
@@ -392,6 +399,7 @@ next9_E() {
   local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
   [ $JOB = next10 ] && arms="ppo wide64e8kfuse wide64e16k wide64e16kfuse"
   [ $JOB = next11 ] && arms="ppo ppoppo wide64e8kfuse wide64fuse ltd3adve8kfuse"
+  [ $JOB = next12 ] && arms="ppo ppoppo wide64 wide64fuse ltd3adve8kfuse"
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-$arms} )
 }
 next9_F() {
@@ -399,12 +407,14 @@ next9_F() {
   local mem=0.8
   [ $JOB = next10 ] && arms="wide64e16kfuse ltd3e16kfuse ltd3adve16kfuse" mem=0.93
   [ $JOB = next11 ] && arms="wide64e8kfuse ltd3e8kfuse ltd3adve8kfuse" mem=0.93
+  [ $JOB = next12 ] && arms="wide64fuse ltd3w64fuse ltd3adve8kfuse" mem=0.93
   rm -f $R/TRAINED
   ( cd $ROOT && ARMS="${F_ARMS:-$arms}" AB_MEM=$mem NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
 }
 # next8, next9 and next10 share their parts (next9's E and F added); each job has its default order
-case "${JOB:-}" in next8|next9|next10|next11)
-  case $JOB in next8) default="A B C" ;; next9) default="E F A B" ;; next10) default="E F G A B" ;; *) default="E F G" ;; esac
+case "${JOB:-}" in next8|next9|next10|next11|next12)
+  case $JOB in next8) default="A B C" ;; next9) default="E F A B" ;; next10) default="E F G A B" ;;
+    next11) default="E F G" ;; *) default="F E G" ;; esac
   # parts A, D and G need warp-lang (calls 2-5 carry it); the others run on MJX-JAX and start at once
   case " ${PARTS:-$default} " in
     *" A "*|*" D "*|*" G "*) warp_studies_setup ;;

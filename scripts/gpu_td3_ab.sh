@@ -58,6 +58,11 @@ declare -A FLAGS=(
   # here 246 steps an env (1.2 episodes), and the actor's average at the same pace in env steps
   [ltd3e8kfuse]="$J --method td3-ltd3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   [ltd3adve8kfuse]="$J --method td3-ltd3-adv --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
+  # the 2 M rows need more steps per env than 8 192 envs give (246: TD3-TD3 -24.4, TD3-LTD3 -14.7, JOB=next11), so
+  # TD3-LTD3 in wide64's layout (4 096 x 2, 490 steps an env at 2 M; wide64 learned 83.5), fused, the average at
+  # the e8k arms' pace (the same 64 actor steps per 8 192 transitions)
+  [wide64fuse]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --full-checkpoint-every 1000"
+  [ltd3w64fuse]="$J --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   [ltd3adve16kfuse]="$J --method td3-ltd3-adv --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per
   # epoch as wide64's: was it the draws or the targets' pace?
