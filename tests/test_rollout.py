@@ -139,10 +139,14 @@ def test_short_run_note_warns_exactly_when_no_counted_episode_ends(lppo_rollout)
     counted = counted_ends(traj, stagger)
     for n in range(1, counted.shape[0] + 1):
         note = short_run_note(1, n, LENGTH)
-        assert (note is None) == bool(counted[:n].any()), (n, note)
-        if note:
+        assert (note is None or "no training return" not in note) == bool(counted[:n].any()), (n, note)
+        if note and not counted[:n].any():
             assert f"each env plays {n} steps" in note and f"{LENGTH}-step episode" in note
-    assert short_run_note(123, 1, 200) and not short_run_note(2, 100, 200)  # epochs x steps an epoch
+    assert "no training return" in short_run_note(123, 1, 200)  # epochs x steps an epoch (16 384 envs, 2 M)
+    # from one episode to two the return is logged, but the later steps are trained on least (8 192 envs, 2 M)
+    assert "fewer than two 200-step episodes" in short_run_note(245, 1, 200)
+    assert "fewer than two" in short_run_note(2, 100, 200) and "fewer than two" in short_run_note(1, 399, 200)
+    assert short_run_note(1, 400, 200) is None and short_run_note(245, 2, 200) is None  # 4 096 envs: learned
 
 
 def test_staggered_starts_end_few_episodes_per_step():

@@ -147,12 +147,18 @@ def note(line: str):
 
 
 def short_run_note(epochs: int, steps_per_env: int, episode_steps: int) -> str | None:
-    """A warning for a run whose envs each play fewer steps than one episode (2026-12-24: 16 384 envs for 2 M
-    steps are 123 steps an env, and TD3 did not learn): no episode that began at a reset ends, so the
-    training return is never logged, and the later steps of an episode are never trained on."""
+    """A warning for a run whose envs each play fewer steps than two episodes. Under one (2026-12-24: 16 384
+    envs for 2 M steps are 123 steps an env, and TD3 did not learn) no episode that began at a reset ends, so
+    the training return is never logged, and the later steps of an episode are never trained on. Under two
+    (8 192 envs: 246 steps an env, and TD3 did not learn either; 4 096 envs, 490 steps, learned) the later
+    steps enter the data late and are trained on least."""
     per_env = epochs * steps_per_env
-    if per_env >= episode_steps:
+    if per_env >= 2 * episode_steps:
         return None
+    if per_env >= episode_steps:
+        return (f"note: each env plays {per_env} steps in this run, fewer than two {episode_steps}-step episodes: "
+                f"the later steps of an episode enter the data late and are trained on least (TD3 did not learn "
+                f"Jaco so, docs/results.md); fewer --num-envs give each env more steps")
     return (f"note: each env plays {per_env} steps in this run, fewer than one {episode_steps}-step episode: no "
             f"episode from a reset ends, so no training return is logged (nan), and no state more than {per_env} "
             f"steps past a reset is trained on; fewer --num-envs give each env more steps")
