@@ -193,6 +193,10 @@ class TD3Config:
     to the caregiver as zeros), which zero inputs and outputs keep at zero (agents/fused.py), so each update
     step runs one set of kernels instead of two, for a GPU where the updates wait on kernel launches
     (docs/benchmarks.md). The same updates to float rounding (tests/test_td3.py)."""
+    gemm_bias_grads: bool = False
+    """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
+    on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time
+    (docs/benchmarks.md). The same networks and updates to float rounding (tests/test_td3.py)."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;

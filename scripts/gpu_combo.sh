@@ -82,6 +82,10 @@ speed() {
         --fused-agents > $R/bench_train_wide64fuse.log 2>&1 ;;
       wide64e8kfuse) $B --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents > $R/bench_train_wide64e8kfuse.log 2>&1 ;;
+      # wide64fuse with every bias gradient a matrix product (td3.gemm_bias_grads): the update's column reductions
+      # over the batch were a third of its kernel time in wide64's profiles
+      wide64fusegemm) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        --fused-agents --gemm-bias-grads > $R/bench_train_wide64fusegemm.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -386,7 +390,8 @@ next8_D() {
 # "F E G" (~27 min):
 # (F) TD3-TD3 and TD3-LTD3 in wide64's layout, fused (wide64fuse, ltd3w64fuse, 2 M), and TD3-LTD3-adv from
 #     8 192 envs (ltd3adve8kfuse, 6 M: 732 steps an env), trained side by side and evaluated (~12 min);
-# (E) PPO-LPPO-adv, PPO-PPO, wide64, wide64fuse and ltd3adve8kfuse compiled at once, then timed (~8 min);
+# (E) PPO-LPPO-adv, PPO-PPO, wide64, wide64fuse, wide64fusegemm (its bias gradients as matrix products) and
+#     ltd3adve8kfuse compiled at once, then timed (~9 min);
 # (G) next10's.
 next10_G() {
   local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 65536 --steps 25 --repeats 3"
@@ -399,7 +404,7 @@ next9_E() {
   local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
   [ $JOB = next10 ] && arms="ppo wide64e8kfuse wide64e16k wide64e16kfuse"
   [ $JOB = next11 ] && arms="ppo ppoppo wide64e8kfuse wide64fuse ltd3adve8kfuse"
-  [ $JOB = next12 ] && arms="ppo ppoppo wide64 wide64fuse ltd3adve8kfuse"
+  [ $JOB = next12 ] && arms="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse"
   ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed_cached ${E_ARMS:-$arms} )
 }
 next9_F() {

@@ -367,6 +367,40 @@ def stack_critics(q):
                                    for n in ("LatentEmbed", "ReluMLP") if f"{n}_0" in p}}}
 
 
+def test_gemm_bias_grads_make_the_same_updates_with_products_for_reductions():
+    """td3.gemm_bias_grads: the same parameters from the same seed, and four updates (two with the actor's step,
+    LTD3's information step among them) end with the same parameters, targets and metrics; in the update's program
+    each layer's bias gradient is a matrix product where it was a reduction (the same products, fewer reductions)."""
+    cfg, latent_dim = dataclasses.replace(SMALL, info_every=2), 2
+    plain = TD3Learner(3, 2, cfg, latent_dim=latent_dim)
+    gemm = TD3Learner(3, 2, dataclasses.replace(cfg, gemm_bias_grads=True), latent_dim=latent_dim)
+    a, b = plain.init(jax.random.PRNGKey(0)), gemm.init(jax.random.PRNGKey(0))
+    assert jax.tree.structure(a) == jax.tree.structure(b)
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
+        np.testing.assert_array_equal(x, y)
+    for count in range(4):
+        batch, key = batch_of(64, latent_dim=latent_dim, seed=count), jax.random.PRNGKey(count)
+        a, ma = jax.jit(plain.update)(a, batch, batch, key, count)
+        b, mb = jax.jit(gemm.update)(b, batch, batch, key, count)
+        for k in ma:
+            np.testing.assert_allclose(ma[k], mb[k], rtol=1e-5, atol=1e-6, err_msg=k)
+    assert float(ma["pi_step"]) == 0 and float(ma["info_step"]) == 0 and float(mb["q_loss"]) > 0
+    moved = [float(jnp.abs(x - y).max()) for x, y in zip(jax.tree.leaves(a.params), jax.tree.leaves(plain.init(
+        jax.random.PRNGKey(0)).params))]
+    assert min(moved) > 0  # every parameter, biases included, was trained
+    for x, y in zip(jax.tree.leaves((a.params, a.target, a.opt)), jax.tree.leaves((b.params, b.target, b.opt))):
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+
+    def ops(lrn, s):
+        text = jax.jit(lrn.update).lower(s, batch, batch, jax.random.PRNGKey(0), 0).as_text()
+        return text.count("stablehlo.dot_general"), text.count("stablehlo.reduce")
+    (dots, reduces), (gemm_dots, gemm_reduces) = ops(plain, a), ops(gemm, b)
+    assert gemm_dots > dots and gemm_reduces == reduces - (gemm_dots - dots)
+    cli = script("train")
+    assert cli.parse(["--method", "td3-td3", "--gemm-bias-grads", "--run-dir", "/tmp/x"])[0].td3.gemm_bias_grads
+    assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.gemm_bias_grads
+
+
 def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products():
     """td3.stacked_critics: from the same parameters (moved into the stacked layout) the stacked twin critics give
     the same Q values, and four updates (two with the actor's step, LTD3's information step among them) end with

@@ -32,9 +32,11 @@ def _scaled(init, scale: float):
     return lambda key, shape, dtype=jnp.float32: scale * init(key, shape, dtype)
 
 
-def dense(features: int, fan_in: int, init: str, scale: float = 1.0, dtype=None) -> nn.Dense:
+def dense(features: int, fan_in: int, init: str, scale: float = 1.0, dtype=None,
+          gemm_bias: bool = False) -> nn.Dense:
     """A Dense layer initialised as `init` names, its initial weights and biases times `scale`; `dtype`: the
-    dtype it computes in (its parameters stay float32)."""
+    dtype it computes in (its parameters stay float32); `gemm_bias`: its bias gradient as a matrix product
+    (`Dense`)."""
     if init == "spinning_up":
         bound = 1.0 / fan_in**0.5
         kernel, bias = _symmetric_uniform(bound), _symmetric_uniform(bound)
@@ -42,7 +44,44 @@ def dense(features: int, fan_in: int, init: str, scale: float = 1.0, dtype=None)
         kernel, bias = nn.initializers.lecun_normal(), nn.initializers.zeros_init()
     else:
         raise ValueError(f"unknown init {init!r}; valid: {', '.join(INITS)}")
-    return nn.Dense(features, kernel_init=_scaled(kernel, scale), bias_init=_scaled(bias, scale), dtype=dtype)
+    return (Dense if gemm_bias else nn.Dense)(features, kernel_init=_scaled(kernel, scale),
+                                              bias_init=_scaled(bias, scale), dtype=dtype)
+
+
+@jax.custom_vjp
+def _add_bias(y, bias):
+    return y + bias
+
+
+def _add_bias_fwd(y, bias):
+    return y + bias, None
+
+
+def _add_bias_bwd(_, g):
+    # the bias gradient, a sum over every leading axis, as the product of g with a block of ones rather than a
+    # reduction: on a GPU, XLA's column reduction over a batch of 4 096 rows was a third of a TD3 update's
+    # kernel time (docs/benchmarks.md); 8 columns keep the product a matrix product, full float32
+    rows = g.reshape(-1, g.shape[-1])
+    ones = jnp.ones((rows.shape[0], 8), g.dtype)
+    total = jax.lax.dot_general(rows, ones, (((0,), (0,)), ((), ())), precision=jax.lax.Precision.HIGHEST,
+                                preferred_element_type=jnp.float32)
+    return g, total[:, 0].astype(g.dtype)
+
+
+_add_bias.defvjp(_add_bias_fwd, _add_bias_bwd)
+
+
+class Dense(nn.Dense):
+    """nn.Dense (the same parameters, names and function) whose bias gradient is a matrix product
+    (td3.gemm_bias_grads). Named Dense so that its parameters are named as nn.Dense's."""
+
+    @nn.compact
+    def __call__(self, inputs):
+        kernel = self.param("kernel", self.kernel_init, (jnp.shape(inputs)[-1], self.features), self.param_dtype)
+        bias = self.param("bias", self.bias_init, (self.features,), self.param_dtype)
+        inputs, kernel, bias = self.promote_dtype(inputs, kernel, bias, dtype=self.dtype)
+        y = jax.lax.dot_general(inputs, kernel, (((inputs.ndim - 1,), (0,)), ((), ())), precision=self.precision)
+        return _add_bias(y, bias)
 
 
 class MLP(nn.Module):
@@ -114,12 +153,14 @@ class ReluMLP(nn.Module):
     hidden: Sequence[int]
     out: int
     dtype: Any = None
+    gemm_bias: bool = False
 
     @nn.compact
     def __call__(self, x):
         for h in self.hidden:
-            x = nn.relu(dense(h, x.shape[-1], "spinning_up", dtype=self.dtype)(x))
-        return dense(self.out, x.shape[-1], "spinning_up", dtype=self.dtype)(x).astype(jnp.float32)
+            x = nn.relu(dense(h, x.shape[-1], "spinning_up", dtype=self.dtype, gemm_bias=self.gemm_bias)(x))
+        return dense(self.out, x.shape[-1], "spinning_up", dtype=self.dtype,
+                     gemm_bias=self.gemm_bias)(x).astype(jnp.float32)
 
 
 class LatentEmbed(nn.Module):
@@ -127,12 +168,14 @@ class LatentEmbed(nn.Module):
 
     units: int
     dtype: Any = None
+    gemm_bias: bool = False
 
     @nn.compact
     def __call__(self, obs, z):
         if not z.shape[-1]:
             return obs
-        embedded = nn.relu(dense(self.units, z.shape[-1], "spinning_up", dtype=self.dtype)(z))
+        embedded = nn.relu(dense(self.units, z.shape[-1], "spinning_up", dtype=self.dtype,
+                                 gemm_bias=self.gemm_bias)(z))
         return jnp.concatenate([obs.astype(embedded.dtype), embedded], axis=-1)
 
 
@@ -144,11 +187,12 @@ class DeterministicActor(nn.Module):
     embed_units: int
     limit: float = 1.0
     dtype: Any = None
+    gemm_bias: bool = False
 
     @nn.compact
     def __call__(self, obs, z):
-        x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
-        return self.limit * jnp.tanh(ReluMLP(self.hidden, self.action_dim, self.dtype)(x))
+        x = LatentEmbed(self.embed_units, self.dtype, self.gemm_bias)(obs, z)
+        return self.limit * jnp.tanh(ReluMLP(self.hidden, self.action_dim, self.dtype, self.gemm_bias)(x))
 
 
 class Critic(nn.Module):
@@ -157,12 +201,13 @@ class Critic(nn.Module):
     hidden: Sequence[int]
     embed_units: int
     dtype: Any = None
+    gemm_bias: bool = False
 
     @nn.compact
     def __call__(self, obs, action, z):
-        x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
+        x = LatentEmbed(self.embed_units, self.dtype, self.gemm_bias)(obs, z)
         x = jnp.concatenate([x, action.astype(x.dtype)], axis=-1)
-        return ReluMLP(self.hidden, 1, self.dtype)(x)[..., 0]
+        return ReluMLP(self.hidden, 1, self.dtype, self.gemm_bias)(x)[..., 0]
 
 
 class TwinCritic(nn.Module):
@@ -174,19 +219,21 @@ class TwinCritic(nn.Module):
     embed_units: int
     dtype: Any = None
     stacked: bool = False
+    gemm_bias: bool = False
 
     @nn.compact
     def __call__(self, obs, action, z):
         if self.stacked:
             both = nn.vmap(Critic, variable_axes={"params": 0}, split_rngs={"params": True}, in_axes=None,
-                           out_axes=0, axis_size=2)(self.hidden, self.embed_units, self.dtype, name="critics")
+                           out_axes=0, axis_size=2)(self.hidden, self.embed_units, self.dtype, self.gemm_bias,
+                                                    name="critics")
             q = both(obs, action, z)
             return q[0], q[1]
         # not two Critic modules: these parameter names (and so every earlier seed's initial values and full
         # checkpoint) stay as they were
         qs = []
         for _ in range(2):
-            x = LatentEmbed(self.embed_units, self.dtype)(obs, z)
+            x = LatentEmbed(self.embed_units, self.dtype, self.gemm_bias)(obs, z)
             x = jnp.concatenate([x, action.astype(x.dtype)], axis=-1)
-            qs.append(ReluMLP(self.hidden, 1, self.dtype)(x)[..., 0])
+            qs.append(ReluMLP(self.hidden, 1, self.dtype, self.gemm_bias)(x)[..., 0])
         return qs[0], qs[1]

@@ -59,11 +59,12 @@ class TD3Learner:
         self.cfg = td3
         embed = min(obs_dim, td3.embed_max)
         dtype = None if td3.compute_dtype == "float32" else jnp.dtype(td3.compute_dtype)
-        self.pi_net = DeterministicActor(tuple(td3.hidden), action_dim, embed, ACTION_LIMIT, dtype)
-        self.q_net = TwinCritic(tuple(td3.hidden), embed, dtype, td3.stacked_critics)
+        gemm = td3.gemm_bias_grads
+        self.pi_net = DeterministicActor(tuple(td3.hidden), action_dim, embed, ACTION_LIMIT, dtype, gemm)
+        self.q_net = TwinCritic(tuple(td3.hidden), embed, dtype, td3.stacked_critics, gemm)
         self.opt = {"pi": optax.adam(td3.pi_lr), "q": optax.adam(td3.q_lr)}
         if latent_dim:
-            self.info_net = ReluMLP(tuple(td3.posterior_hidden), latent_dim, dtype)
+            self.info_net = ReluMLP(tuple(td3.posterior_hidden), latent_dim, dtype, gemm)
             self.opt["info"] = optax.adam(td3.info_lr, b1=td3.info_b1)
 
     # ---------------------------------------------------------------------------------------------- acting

@@ -144,6 +144,8 @@ def parse(argv=None):
                    "critics as one network over stacked parameters)")
     p.add_argument("--fused-agents", action="store_true", help="TD3 methods: td3.fused_agents (both agents' "
                    "updates as one program over zero-padded networks)")
+    p.add_argument("--gemm-bias-grads", action="store_true", help="TD3 methods: td3.gemm_bias_grads (bias "
+                   "gradients as matrix products instead of reductions)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
@@ -166,7 +168,8 @@ def parse(argv=None):
                              ("branchless_delay", False if args.branch_delay else None),
                              ("update_unroll", args.update_unroll),
                              ("stacked_critics", True if args.stacked_critics else None),
-                             ("fused_agents", True if args.fused_agents else None))
+                             ("fused_agents", True if args.fused_agents else None),
+                             ("gemm_bias_grads", True if args.gemm_bias_grads else None))
            if v is not None}
     return args, td3
 
@@ -217,6 +220,8 @@ def main(argv=None):
                                     "td3_stacked_critics": cfg.td3.stacked_critics
                                     if METHODS[method].off_policy else None,
                                     "td3_fused_agents": cfg.td3.fused_agents
+                                    if METHODS[method].off_policy else None,
+                                    "td3_gemm_bias_grads": cfg.td3.gemm_bias_grads
                                     if METHODS[method].off_policy else None}) + "\n")
 
 
