@@ -685,7 +685,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
-                         "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64fuse", "ltd3w64fuse", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -731,18 +731,22 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     fuse = cfgs["wide64e8kfuse"]  # wide64e8k with both agents' updates in one program (the same updates)
     assert fuse.td3 == dataclasses.replace(e8k.td3, fused_agents=True) and not e8k.td3.fused_agents
     assert dataclasses.replace(fuse, td3=e8k.td3, run=e8k.run) == e8k
+    w64fuse = cfgs["wide64fuse"]  # wide64 itself fused (the 2 M rows need its 490 steps an env)
+    assert w64fuse.td3 == dataclasses.replace(w64.td3, fused_agents=True)
+    assert dataclasses.replace(w64fuse, td3=w64.td3, run=w64.run) == w64
     fuse16 = cfgs["wide64e16kfuse"]
     assert fuse16.td3 == fuse.td3 and dataclasses.replace(fuse16, td3=e16k.td3, run=e16k.run) == e16k
     # at 3 x 16 384 envs a full checkpoint is ~8 GB: the candidate arms write only their final one in full
     # (and so do the 8 192-env rows: about 4 GB in each of three runs at once)
     assert all(cfgs[n].run.full_checkpoint_every > cfgs[n].num_epochs
                for n in ("wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "wide64e8kfuse", "ltd3e8kfuse",
-                         "ltd3adve8kfuse"))
-    # the LTD3 rows in wide64e16kfuse's and wide64e8kfuse's settings: the protocol's TD3-LTD3 and TD3-LTD3-adv
-    # runs (their budgets, 2 M and 6 M) but for those settings and an actor's average as slow in env steps as
-    # the preset's
+                         "ltd3adve8kfuse", "wide64fuse", "ltd3w64fuse"))
+    # the LTD3 rows in wide64e16kfuse's, wide64e8kfuse's and wide64fuse's settings: the protocol's TD3-LTD3 and
+    # TD3-LTD3-adv runs (their budgets, 2 M and 6 M) but for those settings and an actor's average as slow in env
+    # steps as the preset's
     for name, row, base in (("ltd3e16kfuse", "ltd3", fuse16), ("ltd3adve16kfuse", "ltd3adv", fuse16),
-                            ("ltd3e8kfuse", "ltd3", fuse), ("ltd3adve8kfuse", "ltd3adv", fuse)):
+                            ("ltd3e8kfuse", "ltd3", fuse), ("ltd3adve8kfuse", "ltd3adv", fuse),
+                            ("ltd3w64fuse", "ltd3", w64fuse)):
         c, r = cfgs[name], cfgs[row]
         assert c.td3 == dataclasses.replace(base.td3, average_polyak=c.td3.average_polyak) and c.method == r.method
         assert (c.run.num_envs, c.run.steps_per_env) == (base.run.num_envs, base.run.steps_per_env), name
@@ -781,7 +785,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
-                     "ltd3adve8kfuse": [], "ltd3info": [],
+                     "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
