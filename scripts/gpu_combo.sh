@@ -263,7 +263,7 @@ fi
 # side by side, each evaluated by eval.py (diversity: on the CPU, eval.py --diversity, from the returned
 # policies); beside them Baxter's 10^7-step soak on both
 # backends (issue 22; not a speed figure). Then the same-card training speed of those three and of the
-# preset and PPO-LPPO-adv, compiled at once (speed_cached); then what JOB=warp22 lists after its soak.
+# preset and PPO-LPPO-adv, compiled at once (speed_cached). (It then ran JOB=warp22, dropped in aecc373.)
 # warp-lang: calls 2-5 carry .wp/w1 .. .wp/w4 right after call 1 (gpu_warp.sh waits 3 minutes for them).
 if [ "${JOB:-}" = next ]; then
   rm -rf /tmp/wcode && cp -r /tmp/whl/warpcode /tmp/wcode
@@ -274,7 +274,7 @@ if [ "${JOB:-}" = next ]; then
   wait  # the soak
   ( cd /tmp/wcode && export PYTHONPATH=/tmp/site:/tmp/wcode PYTHONUNBUFFERED=1 XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed_cached td3ppo wide wide64 wide128 )
-  NO_SOAK=1 JOB=warp22 bash /tmp/whl/gpu_combo.sh
+  touch $R/DONE
   exit 0
 fi
 # JOB=next7: what issues 22 and 23 still lack after next6 (which found Warp's deterministic kernels unusable and the
