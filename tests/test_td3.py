@@ -367,6 +367,18 @@ def stack_critics(q):
                                    for n in ("LatentEmbed", "ReluMLP") if f"{n}_0" in p}}}
 
 
+def same_updates(first, a, second, b, latent_dim, n=4):
+    """n updates of two learners from their states on the same batches and keys, their metrics equal to float
+    rounding at each; returns both states and the last metrics."""
+    for count in range(n):
+        batch, key = batch_of(64, latent_dim=latent_dim, seed=count), jax.random.PRNGKey(count)
+        a, ma = jax.jit(first.update)(a, batch, batch, key, count)
+        b, mb = jax.jit(second.update)(b, batch, batch, key, count)
+        for k in ma:
+            np.testing.assert_allclose(ma[k], mb[k], rtol=1e-5, atol=1e-6, err_msg=k)
+    return a, b, ma, mb
+
+
 def test_gemm_bias_grads_make_the_same_updates_with_products_for_reductions():
     """td3.gemm_bias_grads: the same parameters from the same seed, and four updates (two with the actor's step,
     LTD3's information step among them) end with the same parameters, targets and metrics; in the update's program
@@ -378,18 +390,15 @@ def test_gemm_bias_grads_make_the_same_updates_with_products_for_reductions():
     assert jax.tree.structure(a) == jax.tree.structure(b)
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)):
         np.testing.assert_array_equal(x, y)
-    for count in range(4):
-        batch, key = batch_of(64, latent_dim=latent_dim, seed=count), jax.random.PRNGKey(count)
-        a, ma = jax.jit(plain.update)(a, batch, batch, key, count)
-        b, mb = jax.jit(gemm.update)(b, batch, batch, key, count)
-        for k in ma:
-            np.testing.assert_allclose(ma[k], mb[k], rtol=1e-5, atol=1e-6, err_msg=k)
+    a, b, ma, mb = same_updates(plain, a, gemm, b, latent_dim)
     assert float(ma["pi_step"]) == 0 and float(ma["info_step"]) == 0 and float(mb["q_loss"]) > 0
     moved = [float(jnp.abs(x - y).max()) for x, y in zip(jax.tree.leaves(a.params), jax.tree.leaves(plain.init(
         jax.random.PRNGKey(0)).params))]
     assert min(moved) > 0  # every parameter, biases included, was trained
     for x, y in zip(jax.tree.leaves((a.params, a.target, a.opt)), jax.tree.leaves((b.params, b.target, b.opt))):
         np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+
+    batch = batch_of(64, latent_dim=latent_dim)
 
     def ops(lrn, s):
         text = jax.jit(lrn.update).lower(s, batch, batch, jax.random.PRNGKey(0), 0).as_text()
@@ -421,12 +430,7 @@ def test_stacked_critics_make_the_same_updates_in_fewer_matrix_products():
     for x, y in zip(plain.q_net.apply(a.params["q"], batch["obs"], batch["action"], batch["z"]),
                     stacked.q_net.apply(b.params["q"], batch["obs"], batch["action"], batch["z"])):
         np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-6)
-    for count in range(4):
-        batch, key = batch_of(64, latent_dim=latent_dim, seed=count), jax.random.PRNGKey(count)
-        a, ma = jax.jit(plain.update)(a, batch, batch, key, count)
-        b, mb = jax.jit(stacked.update)(b, batch, batch, key, count)
-        for k in ma:
-            np.testing.assert_allclose(ma[k], mb[k], rtol=1e-5, atol=1e-6, err_msg=k)
+    a, b, ma, mb = same_updates(plain, a, stacked, b, latent_dim)
     assert float(ma["pi_step"]) == 0 and float(ma["info_step"]) == 0
     for x, y in zip(jax.tree.leaves((move(a.params), move(a.target))), jax.tree.leaves((b.params, b.target))):
         np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
