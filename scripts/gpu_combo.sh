@@ -436,6 +436,25 @@ case "${JOB:-}" in next8|next9|next10|next11|next12)
   touch $R/DONE
   exit 0
 esac
+# JOB=next13: next12's parts F and E in one short lease (2026-12-24: 25 min of device time left after refused
+# starts, too little for F, then E's compiles, then E's timing, then G): F's three trained arms (AB_MEM 0.5 of
+# the GPU) with E's arms compiling into the persistent cache beside them (WARM_MEM each: their warm-up runs
+# execute a few epochs too, which slows F's training a little; F's wall time is then not a speed figure), then
+# E's arms timed one at a time on the idle GPU from the cache. MJX-JAX only (no warp-lang to carry); G is owed.
+if [ "${JOB:-}" = next13 ]; then
+  ROOT=$PWD
+  jax_studies_setup
+  E13=${E_ARMS:-ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse}
+  ( WARM_MEM=${WARM_MEM:-0.07} speed_warm $E13 ) &
+  ( cd $ROOT && ARMS="${F_ARMS:-wide64fuse ltd3w64fuse ltd3adve8kfuse}" AB_MEM=${AB_MEM:-0.5} NO_DONE=1 \
+      bash /tmp/whl/gpu_td3_ab.sh )
+  wait  # the compiles
+  log "next13: timing $E13"
+  ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $E13 )
+  touch $R/DONE
+  exit 0
+fi
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
   jax_studies_setup
