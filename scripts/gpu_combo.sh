@@ -86,6 +86,13 @@ speed() {
       # over the batch were a third of its kernel time in wide64's profiles
       wide64fusegemm) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents --gemm-bias-grads > $R/bench_train_wide64fusegemm.log 2>&1 ;;
+      # JOB=next14's trained arms (gpu_td3_ab.sh): 96 and 80 fused updates per epoch, TD3-LTD3-adv in wide64's layout
+      wide96fuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.01171875 \
+        --fused-agents > $R/bench_train_wide96fuse.log 2>&1 ;;
+      wide80fuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.009765625 \
+        --fused-agents > $R/bench_train_wide80fuse.log 2>&1 ;;
+      ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3advw64fuse.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -441,20 +448,32 @@ esac
 # the GPU) with E's arms compiling into the persistent cache beside them (WARM_MEM each: their warm-up runs
 # execute a few epochs too, which slows F's training a little; F's wall time is then not a speed figure), then
 # E's arms timed one at a time on the idle GPU from the cache. MJX-JAX only (no warp-lang to carry); G is owed.
-if [ "${JOB:-}" = next13 ]; then
+# JOB=next14: next13's shape with the arms that decide issue 23's preset: TD3-LTD3-adv (6 M) in wide64fuse's
+# layout, and TD3-TD3 with 96 and 80 fused updates per epoch (next13: wide64fuse took 1.08x PPO-LPPO-adv's wall
+# time; --gemm-bias-grads saved 0.5 %), trained; timed beside PPO-LPPO-adv and PPO-PPO; then part G (the Warp
+# iterations: calls 2-5 carry warp-lang while F trains; G=0 skips it). ~27 min.
+case "${JOB:-}" in next13|next14)
   ROOT=$PWD
   jax_studies_setup
-  E13=${E_ARMS:-ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse}
-  ( WARM_MEM=${WARM_MEM:-0.07} speed_warm $E13 ) &
-  ( cd $ROOT && ARMS="${F_ARMS:-wide64fuse ltd3w64fuse ltd3adve8kfuse}" AB_MEM=${AB_MEM:-0.5} NO_DONE=1 \
-      bash /tmp/whl/gpu_td3_ab.sh )
+  if [ $JOB = next13 ]; then
+    EA="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse" FA="wide64fuse ltd3w64fuse ltd3adve8kfuse"
+  else
+    EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse"
+  fi
+  EA=${E_ARMS:-$EA}
+  ( WARM_MEM=${WARM_MEM:-0.07} speed_warm $EA ) &
+  ( cd $ROOT && ARMS="${F_ARMS:-$FA}" AB_MEM=${AB_MEM:-0.5} NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
   wait  # the compiles
-  log "next13: timing $E13"
+  log "$JOB: timing $EA"
   ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $E13 )
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $EA )
+  if [ $JOB = next14 ] && [ "${G:-1}" != 0 ]; then
+    log "$JOB part G"
+    ( warp_studies_setup; next10_G )
+  fi
   touch $R/DONE
   exit 0
-fi
+esac
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
   jax_studies_setup

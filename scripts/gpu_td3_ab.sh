@@ -63,6 +63,12 @@ declare -A FLAGS=(
   # the e8k arms' pace (the same 64 actor steps per 8 192 transitions)
   [wide64fuse]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --full-checkpoint-every 1000"
   [ltd3w64fuse]="$J --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
+  # JOB=next14 (2026-12-24: in wide64's layout, fused, TD3-TD3 74.4 and TD3-LTD3 72.0 at 1.08x PPO-LPPO-adv's
+  # wall time): TD3-LTD3-adv's 6 M in the same layout, and TD3-TD3 with 96 and 80 updates per epoch (ratios 3/256
+  # and 5/512), the counts that fit PPO's wall time by the fused update's ~0.85 ms (wide128's 64 did not learn)
+  [ltd3advw64fuse]="$J --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
+  [wide96fuse]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.01171875 --fused-agents --full-checkpoint-every 1000"
+  [wide80fuse]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.009765625 --fused-agents --full-checkpoint-every 1000"
   [ltd3adve16kfuse]="$J --method td3-ltd3-adv --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per
   # epoch as wide64's: was it the draws or the targets' pace?

@@ -685,7 +685,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
-                         "wide64fuse", "ltd3w64fuse", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "ltd3",
+                         "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -740,13 +741,14 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     # (and so do the 8 192-env rows: about 4 GB in each of three runs at once)
     assert all(cfgs[n].run.full_checkpoint_every > cfgs[n].num_epochs
                for n in ("wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "wide64e8kfuse", "ltd3e8kfuse",
-                         "ltd3adve8kfuse", "wide64fuse", "ltd3w64fuse"))
+                         "ltd3adve8kfuse", "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse",
+                         "wide80fuse"))
     # the LTD3 rows in wide64e16kfuse's, wide64e8kfuse's and wide64fuse's settings: the protocol's TD3-LTD3 and
     # TD3-LTD3-adv runs (their budgets, 2 M and 6 M) but for those settings and an actor's average as slow in env
     # steps as the preset's
     for name, row, base in (("ltd3e16kfuse", "ltd3", fuse16), ("ltd3adve16kfuse", "ltd3adv", fuse16),
                             ("ltd3e8kfuse", "ltd3", fuse), ("ltd3adve8kfuse", "ltd3adv", fuse),
-                            ("ltd3w64fuse", "ltd3", w64fuse)):
+                            ("ltd3w64fuse", "ltd3", w64fuse), ("ltd3advw64fuse", "ltd3adv", w64fuse)):
         c, r = cfgs[name], cfgs[row]
         assert c.td3 == dataclasses.replace(base.td3, average_polyak=c.td3.average_polyak) and c.method == r.method
         assert (c.run.num_envs, c.run.steps_per_env) == (base.run.num_envs, base.run.steps_per_env), name
@@ -755,6 +757,12 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
         per_env_step = [x.updates_per_epoch / x.td3.policy_delay / x.steps_per_epoch for x in (c, preset)]
         lifetime = [1 / (1 - 0.9998) / per_env_step[1], 1 / (1 - c.td3.average_polyak) / per_env_step[0]]
         assert abs(lifetime[1] / lifetime[0] - 1) < 0.01, name
+    # wide96fuse and wide80fuse: wide64fuse with 3/4 and 5/8 of its updates per epoch, nothing else changed
+    for name, updates in (("wide96fuse", 96), ("wide80fuse", 80)):
+        c = cfgs[name]
+        assert c.updates_per_epoch == updates and w64fuse.updates_per_epoch == 128, name
+        assert dataclasses.replace(c.td3, update_ratio=w64fuse.td3.update_ratio) == w64fuse.td3
+        assert dataclasses.replace(c, td3=w64fuse.td3, run=w64fuse.run) == w64fuse
     # wide128tau: wide128 with its targets moving as far per epoch as wide64's, nothing else changed
     tau, w128 = cfgs["wide128tau"], cfgs["wide128"]
     moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (tau, w64)]
@@ -785,7 +793,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
-                     "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3info": [],
+                     "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3advw64fuse": [],
+                     "wide96fuse": [], "wide80fuse": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
