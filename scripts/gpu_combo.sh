@@ -450,8 +450,9 @@ esac
 # E's arms timed one at a time on the idle GPU from the cache. MJX-JAX only (no warp-lang to carry); G is owed.
 # JOB=next14: next13's shape with the arms that decide issue 23's preset: TD3-LTD3-adv (6 M) in wide64fuse's
 # layout, and TD3-TD3 with 96 and 80 fused updates per epoch (next13: wide64fuse took 1.08x PPO-LPPO-adv's wall
-# time; --gemm-bias-grads saved 0.5 %), trained; timed beside PPO-LPPO-adv and PPO-PPO; then part G (the Warp
-# iterations: calls 2-5 carry warp-lang while F trains; G=0 skips it). ~27 min.
+# time; --gemm-bias-grads saved 0.5 %), trained (~15 min: the 6 M arm alone after the others end); timed beside
+# PPO-LPPO-adv and PPO-PPO (~4 min); with G=1 then part G (the Warp iterations, ~8 min more: calls 2-5 carry
+# warp-lang while F trains). ~22 min after the start without G.
 case "${JOB:-}" in next13|next14)
   ROOT=$PWD
   jax_studies_setup
@@ -467,7 +468,7 @@ case "${JOB:-}" in next13|next14)
   log "$JOB: timing $EA"
   ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $EA )
-  if [ $JOB = next14 ] && [ "${G:-1}" != 0 ]; then
+  if [ $JOB = next14 ] && [ "${G:-0}" = 1 ]; then
     log "$JOB part G"
     ( warp_studies_setup; next10_G )
   fi
