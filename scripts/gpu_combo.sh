@@ -462,7 +462,9 @@ case "${JOB:-}" in next13|next14)
     EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse"
   fi
   EA=${E_ARMS:-$EA}
-  ( WARM_MEM=${WARM_MEM:-0.07} speed_warm $EA ) &
+  # the compiling arms allocate on demand (no preallocation) up to WARM_MEM each: beside the trained arms' share
+  # they take only what their warm-up epochs use, so an H100 (78 GB) holds them as an H200 does
+  ( export XLA_PYTHON_CLIENT_PREALLOCATE=false; WARM_MEM=${WARM_MEM:-0.09} speed_warm $EA ) &
   ( cd $ROOT && ARMS="${F_ARMS:-$FA}" AB_MEM=${AB_MEM:-0.5} NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh )
   wait  # the compiles
   log "$JOB: timing $EA"
