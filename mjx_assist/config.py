@@ -196,7 +196,8 @@ class TD3Config:
     gemm_bias_grads: bool = False
     """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
     on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time
-    (docs/benchmarks.md). The same networks and updates to float rounding (tests/test_td3.py)."""
+    (docs/benchmarks.md). The same networks and updates to float rounding (tests/test_td3.py). Timed on an H200
+    it saved 0.5 % of an epoch (the update waits on its launches, not on the reductions), hence off."""
     matmul_precision: str = ""
     """Precision of the float32 matrix products in the gradient updates (not in acting, not in the env): ""
     keeps JAX's setting (JAX_DEFAULT_MATMUL_PRECISION, else its default); "float32" full float32;
