@@ -93,6 +93,18 @@ speed() {
         --fused-agents > $R/bench_train_wide80fuse.log 2>&1 ;;
       ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3advw64fuse.log 2>&1 ;;
+      # JOB=next15: the rows' PPO pairs and wide64fuse's layout for each TD3 row, each with td3.predraw too (the
+      # epoch's draws for its updates made before the update loop: the same draws, no RNG kernels inside it)
+      ppolppo) $B --method ppo-lppo > $R/bench_train_ppolppo.log 2>&1 ;;
+      wide64fusepre) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        --fused-agents --predraw > $R/bench_train_wide64fusepre.log 2>&1 ;;
+      ltd3w64fuse) $B --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+        --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3w64fuse.log 2>&1 ;;
+      ltd3w64fusepre) $B --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw > $R/bench_train_ltd3w64fusepre.log 2>&1 ;;
+      ltd3advw64fusepre) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw \
+        > $R/bench_train_ltd3advw64fusepre.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -159,6 +171,11 @@ profiles() {
       wide64stack) $B $W --stacked-critics --profile $T/wide64stack > $R/bench_profile_wide64stack.log 2>&1 ;;
       # both agents' updates in one program (td3.fused_agents): half the update kernels, and less idle?
       wide64fuse) $B $W --fused-agents --profile $T/wide64fuse > $R/bench_profile_wide64fuse.log 2>&1 ;;
+      # JOB=next15: the fused update's kernels, with and without td3.predraw, and TD3-LTD3-adv's in that layout
+      wide64fusepre) $B $W --fused-agents --predraw --profile $T/wide64fusepre > $R/bench_profile_wide64fusepre.log 2>&1 ;;
+      ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --profile $T/ltd3advw64fuse \
+        > $R/bench_profile_ltd3advw64fuse.log 2>&1 ;;
       # the update scan unrolled 4 steps per loop iteration (td3.update_unroll): fewer host round trips
       wide64u4) $B $W --update-unroll 4 --profile $T/wide64u4 > $R/bench_profile_wide64u4.log 2>&1 ;;
       wide64warpu4) $B $W --impl warp --update-unroll 4 --profile $T/wide64warpu4 \
@@ -453,15 +470,23 @@ esac
 # time; --gemm-bias-grads saved 0.5 %), trained (~15 min: the 6 M arm alone after the others end); timed beside
 # PPO-LPPO-adv and PPO-PPO (~4 min); with G=1 then part G (the Warp iterations, ~8 min more: calls 2-5 carry
 # warp-lang while F trains). ~22 min after the start without G.
-case "${JOB:-}" in next13|next14)
+# JOB=next15: next14's shape for what issue 23 still lacks (2026-12-24: fewer updates did not learn; 128 fused
+# updates take 1.08-1.09x PPO-LPPO-adv's wall time, TD3-LTD3-adv in that layout 1.21x): two more seeds of each 2 M
+# row in wide64fuse's layout, trained (~9 min); timed beside PPO-LPPO-adv and PPO-PPO, each with and without
+# td3.predraw (~5 min); then the fused update's profiles (~2.5 min), then TD3-LTD3 and PPO-LPPO, compiled then
+# (~4 min). ~22 min after the start. AB_MEM 0.4 and WARM_MEM 0.08: next14's five compiling arms beside three
+# trained ones filled 76 of the H100's 80 GB.
+case "${JOB:-}" in next13|next14|next15)
   ROOT=$PWD
   jax_studies_setup
-  if [ $JOB = next13 ]; then
-    EA="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse" FA="wide64fuse ltd3w64fuse ltd3adve8kfuse"
-  else
-    EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse"
-  fi
+  case $JOB in
+    next13) EA="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse" FA="wide64fuse ltd3w64fuse ltd3adve8kfuse" ;;
+    next14) EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse" ;;
+    next15) EA="ppo wide64fuse wide64fusepre ltd3advw64fuse ltd3advw64fusepre ppoppo" FA="ltd3w64fuse2 wide64fuse2"
+      PA="wide64fuse wide64fusepre ltd3advw64fuse" LA="ppolppo ltd3w64fuse" ;;
+  esac
   EA=${E_ARMS:-$EA}
+  [ $JOB = next15 ] && : "${AB_MEM:=0.4}" "${WARM_MEM:=0.08}"
   # the compiling arms allocate on demand (no preallocation) up to WARM_MEM each: beside the trained arms' share
   # they take only what their warm-up epochs use, so an H100 (78 GB) holds them as an H200 does
   ( export XLA_PYTHON_CLIENT_PREALLOCATE=false; WARM_MEM=${WARM_MEM:-0.09} speed_warm $EA ) &
@@ -470,6 +495,11 @@ case "${JOB:-}" in next13|next14)
   log "$JOB: timing $EA"
   ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $EA )
+  if [ $JOB = next15 ]; then  # the profiles load the timed arms' programs from the cache; LA's are compiled here
+    log "$JOB: profiles ${P_ARMS:-$PA}, then timing ${L_ARMS:-$LA}"
+    ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+      XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; profiles ${P_ARMS:-$PA}; speed ${L_ARMS:-$LA} )
+  fi
   if [ $JOB = next14 ] && [ "${G:-0}" = 1 ]; then
     log "$JOB part G"
     ( warp_studies_setup; next10_G )

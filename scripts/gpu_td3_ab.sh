@@ -69,6 +69,10 @@ declare -A FLAGS=(
   [ltd3advw64fuse]="$J --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   [wide96fuse]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.01171875 --fused-agents --full-checkpoint-every 1000"
   [wide80fuse]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.009765625 --fused-agents --full-checkpoint-every 1000"
+  # JOB=next15: two more seeds of each 2 M row in wide64fuse's layout (another base seed: seeds 0 and 1 of base 1
+  # are none of base 0's), for five per row with next13's three (TD3-LTD3 was 0.8 under the paper's row there)
+  [wide64fuse2]="--robot jaco --num-seeds 2 --seed 1 --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --full-checkpoint-every 1000"
+  [ltd3w64fuse2]="--robot jaco --num-seeds 2 --seed 1 --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   [ltd3adve16kfuse]="$J --method td3-ltd3-adv --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --full-checkpoint-every 1000"
   # wide128 (which did not learn: 32 draws per transition) with τ doubled, so that its targets move as far per
   # epoch as wide64's: was it the draws or the targets' pace?

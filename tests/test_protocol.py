@@ -685,8 +685,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
-                         "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "ltd3",
-                         "ltd3info", "ltd3adv", "ppowarp"}
+                         "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "wide64fuse2",
+                         "ltd3w64fuse2", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -742,7 +742,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert all(cfgs[n].run.full_checkpoint_every > cfgs[n].num_epochs
                for n in ("wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "wide64e8kfuse", "ltd3e8kfuse",
                          "ltd3adve8kfuse", "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse",
-                         "wide80fuse"))
+                         "wide80fuse", "wide64fuse2", "ltd3w64fuse2"))
     # the LTD3 rows in wide64e16kfuse's, wide64e8kfuse's and wide64fuse's settings: the protocol's TD3-LTD3 and
     # TD3-LTD3-adv runs (their budgets, 2 M and 6 M) but for those settings and an actor's average as slow in env
     # steps as the preset's
@@ -763,6 +763,12 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
         assert c.updates_per_epoch == updates and w64fuse.updates_per_epoch == 128, name
         assert dataclasses.replace(c.td3, update_ratio=w64fuse.td3.update_ratio) == w64fuse.td3
         assert dataclasses.replace(c, td3=w64fuse.td3, run=w64fuse.run) == w64fuse
+    # wide64fuse2 and ltd3w64fuse2: two more seeds of wide64fuse and ltd3w64fuse, none of theirs (another base seed)
+    for name in ("wide64fuse", "ltd3w64fuse"):
+        c, more = cfgs[name], cfgs[name + "2"]
+        assert (c.run.seed, c.run.num_seeds, more.run.seed, more.run.num_seeds) == (0, 3, 1, 2), name
+        assert dataclasses.replace(more, run=dataclasses.replace(c.run, run_dir=more.run.run_dir, seed=1,
+                                                                 num_seeds=2)) == more, name
     # wide128tau: wide128 with its targets moving as far per epoch as wide64's, nothing else changed
     tau, w128 = cfgs["wide128tau"], cfgs["wide128"]
     moved = [(1 - c.td3.polyak) * c.updates_per_epoch / c.td3.policy_delay for c in (tau, w64)]
@@ -794,7 +800,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
                      "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3advw64fuse": [],
-                     "wide96fuse": [], "wide80fuse": [], "ltd3info": [],
+                     "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}

@@ -506,6 +506,62 @@ def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path, method):
         assert cli.parse(["--method", "td3-td3", "--fused-agents", "--run-dir", "/tmp/x"])[0].td3.fused_agents
 
 
+def _scans(jaxpr, length):
+    """The scan equations of `length` steps anywhere in a jaxpr (inside conds, jits and other scans too)."""
+    for eqn in jaxpr.eqns:
+        if eqn.primitive.name == "scan" and eqn.params["length"] == length:
+            yield eqn
+        for v in eqn.params.values():
+            for sub in v if isinstance(v, (list, tuple)) else [v]:
+                inner = getattr(sub, "jaxpr", sub)
+                if hasattr(inner, "eqns"):
+                    yield from _scans(inner, length)
+
+
+def _primitive_names(jaxpr) -> set[str]:
+    out = set()
+    for eqn in jaxpr.eqns:
+        out.add(eqn.primitive.name)
+        for v in eqn.params.values():
+            for sub in v if isinstance(v, (list, tuple)) else [v]:
+                inner = getattr(sub, "jaxpr", sub)
+                if hasattr(inner, "eqns"):
+                    out |= _primitive_names(inner)
+    return out
+
+
+@pytest.mark.parametrize("method,fused", [("td3-td3", False), ("td3-ltd3-adv", True)])
+def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, fused):
+    """td3.predraw: an epoch's draws for its updates (batch slots, information-batch slots, smoothing noise) made
+    before the update scan train what the updates drawing their own train (each from its update's key: the
+    same parameters, optimiser states, targets and metrics after 4 epochs of updates, to float rounding), and
+    the scan's body then holds no random-number generation."""
+    runs = {}
+    for predraw in (False, True):
+        td3 = dataclasses.replace(SMALL, predraw=predraw, fused_agents=fused)
+        cfg = probe_cfg(tmp_path, f"predraw{predraw}", method=method, td3=td3, total_steps=16 * 10 * 4)
+        trainer = make_trainer(cfg, UnevenProbeEnv())
+        carry = trainer.init(0)
+        period = cfg.td3.policy_delay
+        loops = list(_scans(jax.make_jaxpr(trainer._epoch)(carry).jaxpr, cfg.updates_per_epoch // period))
+        assert len(loops) == 1
+        body = loops[0].params["jaxpr"].jaxpr
+        random = {p for p in _primitive_names(body) if "random" in p or "threefry" in p}
+        assert bool(random) != predraw, random
+        carry, m = trainer.run(carry, 4)
+        runs[predraw] = (carry.agents, m)
+    (agents, m), (agents_p, m_p) = runs[False], runs[True]
+    assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
+    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_p), strict=True):
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+    assert set(m) == set(m_p)
+    for k in m:
+        np.testing.assert_allclose(m[k], m_p[k], rtol=1e-4, atol=1e-5, err_msg=k)
+    cli = script("train")
+    assert cli.parse(["--method", "td3-td3", "--predraw", "--run-dir", "/tmp/x"])[0].td3.predraw
+    assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.predraw
+
+
 def test_bfloat16_compute_keeps_float32_parameters_and_close_losses():
     # mixed precision: the same float32 parameters from the same key, float32 outputs, bf16 activations
     f32 = TD3Learner(3, 2, dataclasses.replace(SMALL, hidden=(256, 256)), latent_dim=2)

@@ -103,11 +103,9 @@ class FusedUpdate:
                     jax.tree.map(lambda x, i=i: x[i], stacked))
                 for i, a in enumerate(self.agents)}
 
-    def pad(self, agent: str, batch: dict, info_batch: dict, key) -> tuple[dict, dict]:
-        """One seed's update batch and information batch of `agent`'s transitions padded to the fused widths, the
-        first with the target smoothing draws the unfused update makes from `key` (at the agent's own width)."""
-        n = batch["reward"].shape[0]
-        batch = {**batch, "target_normal": jax.random.normal(key, (n, self.learners[agent].action_dim))}
+    def pad(self, batch: dict, info_batch: dict) -> tuple[dict, dict]:
+        """One seed's update batch and information batch of one agent's transitions padded to the fused widths,
+        the first with its target smoothing draws ("target_normal", drawn at the agent's own width)."""
         return self._fit(batch), self._fit(info_batch)
 
     def _fit(self, batch: dict) -> dict:

@@ -41,7 +41,16 @@ def add(buf: Replay, batch: dict) -> Replay:
     return Replay(data=data, pos=(buf.pos + n) % cap, size=jnp.minimum(buf.size + n, cap))
 
 
+def sample_slots(buf: Replay, key, n: int) -> jax.Array:
+    """The slots of n transitions drawn uniformly, with replacement, from those stored (the buffer must hold
+    some): drawn apart from `take`, so that a loop of updates can draw all its slots at once beforehand."""
+    return jax.random.randint(key, (n,), 0, jnp.maximum(buf.size, 1))
+
+
+def take(buf: Replay, slots) -> dict:
+    return jax.tree.map(lambda d: d[slots], buf.data)
+
+
 def sample(buf: Replay, key, n: int) -> dict:
     """n transitions drawn uniformly, with replacement, from those stored (the buffer must hold some)."""
-    idx = jax.random.randint(key, (n,), 0, jnp.maximum(buf.size, 1))
-    return jax.tree.map(lambda d: d[idx], buf.data)
+    return take(buf, sample_slots(buf, key, n))

@@ -146,6 +146,8 @@ def parse(argv=None):
                    "updates as one program over zero-padded networks)")
     p.add_argument("--gemm-bias-grads", action="store_true", help="TD3 methods: td3.gemm_bias_grads (bias "
                    "gradients as matrix products instead of reductions)")
+    p.add_argument("--predraw", action="store_true", help="TD3 methods: td3.predraw (an epoch's draws for its "
+                   "updates made before the update loop)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
@@ -169,7 +171,8 @@ def parse(argv=None):
                              ("update_unroll", args.update_unroll),
                              ("stacked_critics", True if args.stacked_critics else None),
                              ("fused_agents", True if args.fused_agents else None),
-                             ("gemm_bias_grads", True if args.gemm_bias_grads else None))
+                             ("gemm_bias_grads", True if args.gemm_bias_grads else None),
+                             ("predraw", True if args.predraw else None))
            if v is not None}
     return args, td3
 
@@ -222,6 +225,8 @@ def main(argv=None):
                                     "td3_fused_agents": cfg.td3.fused_agents
                                     if METHODS[method].off_policy else None,
                                     "td3_gemm_bias_grads": cfg.td3.gemm_bias_grads
+                                    if METHODS[method].off_policy else None,
+                                    "td3_predraw": cfg.td3.predraw
                                     if METHODS[method].off_policy else None}) + "\n")
 
 

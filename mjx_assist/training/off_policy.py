@@ -96,54 +96,68 @@ class OffPolicyTrainer(TrainerBase):
         """cfg.updates_per_epoch updates of every agent and seed ({agent: state and buffer leaves [S, ...]}),
         numbered from `first`; none while the buffers hold fewer than td3.update_after transitions. The
         agents' updates are independent, so one scan makes update i of both in the same step: half the
-        sequential steps of a scan per agent, with the same results, for a GPU where small updates are
-        launch-bound (docs/benchmarks.md; not yet timed). Returns the states and {agent: metrics [S]}."""
+        sequential steps of a scan per agent, with the same results. The metrics are summed in the scan's carry
+        rather than stacked per update (no write per update and metric). Returns the states and {agent: metrics
+        [S]}."""
         n, batch = self.cfg.updates_per_epoch, self.cfg.td3.batch_size
 
         delay = self.cfg.td3.policy_delay
         # first is a multiple of n, so with n a multiple of the delay, update i's actor step is known from i
         period = delay if self.cfg.td3.branchless_delay and n % delay == 0 else 1
 
-        def draw(buffer, key):
-            """One seed's update batch, information batch and update key (the fused update draws the same)."""
+        def draws(agent, buffer, key):
+            """One seed's random draws for one update of `agent`: the slots of its update batch and information
+            batch, and the target smoothing noise's standard normals at the agent's own width."""
             k_batch, k_info, k_update = jax.random.split(key, 3)
-            return replay.sample(buffer, k_batch, batch), replay.sample(buffer, k_info, batch), k_update
+            normal = jax.random.normal(k_update, (batch, self.learners[agent].action_dim))
+            return replay.sample_slots(buffer, k_batch, batch), replay.sample_slots(buffer, k_info, batch), normal
 
-        def one_seed(learner, actor):
-            def update(state, buffer, key, count):
-                return learner.update(state, *draw(buffer, key), count, actor)
-            return update
+        def drawn_for(i):
+            """Update i's draws: {agent: (slots, info slots, normals) [S, ...]}."""
+            return {a: jax.vmap(lambda b, k, a=a: draws(a, b, jax.random.fold_in(k, i)))(buffers[a], keys[a])
+                    for a in AGENTS}
+
+        def batches_of(agent, drawn):
+            """{agent: (update batch, information batch)} leaves [S, N, ...] from an update's draws."""
+            def one(buffer, slots, info_slots, normal):
+                return {**replay.take(buffer, slots), "target_normal": normal}, replay.take(buffer, info_slots)
+            return jax.vmap(one)(buffers[agent], *drawn[agent])
 
         fused = FusedUpdate(self.learners, AGENTS) if self.cfg.td3.fused_agents else None
 
-        def one_update(states, i, actor):
-            k = {a: jax.vmap(lambda k: jax.random.fold_in(k, i))(keys[a]) for a in AGENTS}
+        def one_update(states, i, actor, drawn):
+            """Update i (first + i overall) of both agents from its draws (None: drawn here)."""
+            drawn = drawn_for(i) if drawn is None else drawn
             if fused:  # states: both agents' padded and stacked (fused.py)
-                batches = {a: jax.vmap(lambda b, key, a=a: fused.pad(a, *draw(b, key)))(buffers[a], k[a])
-                           for a in AGENTS}
-                return fused(states, batches, first + i, actor)
+                padded = {a: jax.vmap(fused.pad)(*batches_of(a, drawn)) for a in AGENTS}
+                return fused(states, padded, first + i, actor)
             out = {}
             for agent in AGENTS:
-                out[agent] = jax.vmap(one_seed(self.learners[agent], actor), (0, 0, 0, None))(
-                    states[agent], buffers[agent], k[agent], first + i)
+                lrn = self.learners[agent]
+                out[agent] = jax.vmap(lambda s, b, ib: lrn.update(s, b, ib, None, first + i, actor))(
+                    states[agent], *batches_of(agent, drawn))
             return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
 
-        def body(states, j):
-            if period == 1:
-                return one_update(states, j, None)
-            steps = []
-            for offset in range(period):  # updates j * period + offset; the actor steps at offset 0
-                states, m = one_update(states, j * period + offset, offset == 0)
-                steps.append(m)
-            return states, jax.tree.map(lambda *x: jnp.stack(x), *steps)
+        # td3.predraw: every update's draws of the epoch made at once, before the scan, which then reads its
+        # step's slice (the same draws: each from its update's own key); else each update draws its own
+        predraw = self.cfg.td3.predraw
 
-        def summary(per_update):  # metrics [n, S] -> [S]
-            out = {k: v.mean(0) for k, v in per_update.items() if not k.endswith("_step")}
+        def body(carry, x):
+            states, sums = carry
+            j, drawn = x
+            for offset in range(period):  # updates j * period + offset; the actor steps at offset 0
+                step = None if not predraw else jax.tree.map(lambda d: d[offset], drawn)
+                states, m = one_update(states, j * period + offset, (offset == 0) if period > 1 else None, step)
+                sums = jax.tree.map(jnp.add, sums, m)
+            return (states, sums), None
+
+        def summary(sums):  # metrics summed over the n updates [S] -> their means [S]
+            out = {k: v / n for k, v in sums.items() if not k.endswith("_step")}
             for flag, names in _SOMETIMES.items():
-                if flag in per_update:
-                    steps = per_update[flag].sum(0)
+                if flag in sums:
+                    steps = sums[flag]
                     for k in names:
-                        out[k] = per_update[k].sum(0) / jnp.maximum(steps, 1.0)
+                        out[k] = sums[k] / jnp.maximum(steps, 1.0)
                     out[flag.replace("_step", "_steps")] = steps
             out["updates"] = jnp.full((self.num_seeds,), float(n))
             return out
@@ -154,12 +168,17 @@ class OffPolicyTrainer(TrainerBase):
             # the dots traced inside take td3.matmul_precision (the env's and the actors' keep JAX's setting)
             with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
                 carried = fused.stack(states) if fused else states
-                carried, per_update = jax.lax.scan(body, carried, jnp.arange(n // period),
-                                                   unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
+                zero = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), jax.eval_shape(
+                    lambda c: one_update(c, 0, True if period > 1 else None, None)[1], carried))
+                steps = jnp.arange(n // period)
+                drawn = None
+                if predraw:  # [n, ...] -> [n / period, period, ...], in update order
+                    drawn = jax.tree.map(lambda d: d.reshape((n // period, period) + d.shape[1:]),
+                                         jax.vmap(drawn_for)(jnp.arange(n)))
+                (carried, sums), _ = jax.lax.scan(body, (carried, zero), (steps, drawn),
+                                                  unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
                 states = fused.unstack(carried) if fused else carried
-                if period > 1:  # [n / period, period, S] -> [n, S], in update order
-                    per_update = jax.tree.map(lambda x: x.reshape((n,) + x.shape[2:]), per_update)
-            return states, {a: summary(m) for a, m in per_update.items()}
+            return states, {a: summary(m) for a, m in sums.items()}
 
         def skip(states):
             shapes = jax.eval_shape(run, states)[1]
