@@ -198,7 +198,7 @@ class TD3Config:
     smoothing noise) made at once before the update scan, which then reads each update's slice: the same draws
     from the same keys, so the same updates, with no random-number kernels inside the loop, for a GPU where the
     updates wait on kernel launches (docs/benchmarks.md). Costs the draws' memory: for 128 updates of 4 096 with
-    3 seeds, about 70 MB per agent."""
+    3 seeds, under 60 MB per agent (Jaco)."""
     gemm_bias_grads: bool = False
     """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
     on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time

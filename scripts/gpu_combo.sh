@@ -474,8 +474,8 @@ esac
 # updates take 1.08-1.09x PPO-LPPO-adv's wall time, TD3-LTD3-adv in that layout 1.21x): two more seeds of each 2 M
 # row in wide64fuse's layout, trained (~9 min); timed beside PPO-LPPO-adv and PPO-PPO, each with and without
 # td3.predraw (~5 min); then the fused update's profiles (~2.5 min), then TD3-LTD3 and PPO-LPPO, compiled then
-# (~4 min). ~22 min after the start. AB_MEM 0.4 and WARM_MEM 0.08: next14's five compiling arms beside three
-# trained ones filled 76 of the H100's 80 GB.
+# (~4 min). ~22 min after the start; G=1 adds part G as in next14. AB_MEM 0.4 and WARM_MEM 0.08: next14's five
+# compiling arms beside three trained ones filled 76 of the H100's 80 GB.
 case "${JOB:-}" in next13|next14|next15)
   ROOT=$PWD
   jax_studies_setup
@@ -500,7 +500,7 @@ case "${JOB:-}" in next13|next14|next15)
     ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
       XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; profiles ${P_ARMS:-$PA}; speed ${L_ARMS:-$LA} )
   fi
-  if [ $JOB = next14 ] && [ "${G:-0}" = 1 ]; then
+  if [ $JOB != next13 ] && [ "${G:-0}" = 1 ]; then
     log "$JOB part G"
     ( warp_studies_setup; next10_G )
   fi

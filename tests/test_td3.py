@@ -530,15 +530,17 @@ def _primitive_names(jaxpr) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize("method,fused", [("td3-td3", False), ("td3-ltd3-adv", True)])
+@pytest.mark.parametrize("method,fused", [("td3-td3", False), ("td3-ltd3", False), ("td3-ltd3-adv", True)])
 def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, fused):
-    """td3.predraw: an epoch's draws for its updates (batch slots, information-batch slots, smoothing noise) made
-    before the update scan train what the updates drawing their own train (each from its update's key: the
-    same parameters, optimiser states, targets and metrics after 4 epochs of updates, to float rounding), and
-    the scan's body then holds no random-number generation."""
+    """td3.predraw: an epoch's draws for its updates (batch slots and smoothing noise for every update, the
+    information batches for its information steps only, gathered beforehand) made before the update scan train
+    what the updates drawing their own train (each from its update's key: the same parameters, optimiser
+    states, targets and metrics after 4 epochs of updates, to float rounding, with information steps at other
+    places in each epoch: 40 updates an epoch, one step every 3rd), and the scan's body then holds no
+    random-number generation."""
     runs = {}
     for predraw in (False, True):
-        td3 = dataclasses.replace(SMALL, predraw=predraw, fused_agents=fused)
+        td3 = dataclasses.replace(SMALL, predraw=predraw, fused_agents=fused, info_every=3)
         cfg = probe_cfg(tmp_path, f"predraw{predraw}", method=method, td3=td3, total_steps=16 * 10 * 4)
         trainer = make_trainer(cfg, UnevenProbeEnv())
         carry = trainer.init(0)
@@ -552,6 +554,8 @@ def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, 
         runs[predraw] = (carry.agents, m)
     (agents, m), (agents_p, m_p) = runs[False], runs[True]
     assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
+    if method != "td3-td3":  # of updates 120-159 (the 4th epoch's), 14 are multiples of 3; epochs 2 and 3 had
+        assert float(m_p["train/human/info_steps"][-1, 0]) == 14  # 13, their first at offsets 2 and 1
     for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_p), strict=True):
         np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
     assert set(m) == set(m_p)

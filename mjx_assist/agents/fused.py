@@ -104,18 +104,24 @@ class FusedUpdate:
                 for i, a in enumerate(self.agents)}
 
     def pad(self, batch: dict, info_batch: dict) -> tuple[dict, dict]:
-        """One seed's update batch and information batch of one agent's transitions padded to the fused widths,
-        the first with its target smoothing draws ("target_normal", drawn at the agent's own width)."""
-        return self._fit(batch), self._fit(info_batch)
+        """An update batch and information batch of one agent's transitions (leaves [..., N, width]) padded to
+        the fused widths, the first with its target smoothing draws ("target_normal", at the agent's own width)."""
+        return self.fit(batch), self.fit(info_batch)
 
-    def _fit(self, batch: dict) -> dict:
+    def fit(self, batch: dict) -> dict:
+        """One agent's batch (leaves [..., width]) padded to the fused widths."""
         return {k: _fit(v, self._widths[k], -1) if k in self._widths else v for k, v in batch.items()}
 
-    def __call__(self, stacked: TD3State, batches: dict, count, actor):
-        """One update of the stacked state on {agent: (batch, info batch) [S, N, ...]}; returns the state and
-        {agent: metrics [S]} (an agent without a latent reports no information step)."""
-        both = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
-        one = lambda s, b: self.padded.update(s, b[0], b[1], None, count, actor)  # noqa: E731
+    def __call__(self, stacked: TD3State, batches: dict, count, actor, stacked_info=None, info_index=None):
+        """One update of the stacked state on {agent: (batch, info batch) [S, N, ...]} padded (`pad`); or, with
+        `stacked_info` (both agents' padded information batches drawn beforehand, [A, S, K, N, ...]), on
+        {agent: batch} and row `info_index` of those (TD3Learner.update's). Returns the state and {agent:
+        metrics [S]} (an agent without a latent reports no information step)."""
+        if stacked_info is None:
+            both = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
+        else:
+            both = (jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents)), stacked_info)
+        one = lambda s, b: self.padded.update(s, b[0], b[1], None, count, actor, info_index)  # noqa: E731
         stacked, m = jax.vmap(jax.vmap(one))(stacked, both)
         out = {}
         for i, a in enumerate(self.agents):

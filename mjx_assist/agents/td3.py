@@ -147,9 +147,11 @@ class TD3Learner:
 
     # ---------------------------------------------------------------------------------------------- update
     def update(self, state: TD3State, batch: dict, info_batch: dict, key, count,
-               actor: bool | None = None) -> tuple[TD3State, dict]:
+               actor: bool | None = None, info_index=None) -> tuple[TD3State, dict]:
         """Gradient update number `count` (0, 1, ...; the same for every seed) on a batch of transitions;
-        `info_batch` feeds LTD3's information step. `actor`: whether this update makes the delayed actor step,
+        `info_batch` feeds LTD3's information step (with `info_index`, its leaves have a leading axis of batches
+        drawn beforehand and the step reads row `info_index`, inside its branch: an update without the step reads
+        none). `actor`: whether this update makes the delayed actor step,
         when the caller knows it from the update's place (no branch in the program); None: decided from
         `count` by a branch. Returns the new state and this update's metrics (an actor or information step
         that did not run reports zero loss and a zero step flag)."""
@@ -185,7 +187,8 @@ class TD3Learner:
             def info_step(operand):
                 params, opt = operand
                 part = self._info_part(params)
-                (loss, m), grads = jax.value_and_grad(self.info_loss, has_aux=True)(part, target["q"], info_batch)
+                rows = info_batch if info_index is None else jax.tree.map(lambda x: x[info_index], info_batch)
+                (loss, m), grads = jax.value_and_grad(self.info_loss, has_aux=True)(part, target["q"], rows)
                 part, opt_info = _step(self.opt["info"], grads, part, opt["info"])
                 return ({**params, **part}, {**opt, "info": opt_info}), (loss, m["info_mse"])
 

@@ -105,49 +105,88 @@ class OffPolicyTrainer(TrainerBase):
         # first is a multiple of n, so with n a multiple of the delay, update i's actor step is known from i
         period = delay if self.cfg.td3.branchless_delay and n % delay == 0 else 1
 
-        def draws(agent, buffer, key):
-            """One seed's random draws for one update of `agent`: the slots of its update batch and information
-            batch, and the target smoothing noise's standard normals at the agent's own width."""
-            k_batch, k_info, k_update = jax.random.split(key, 3)
-            normal = jax.random.normal(k_update, (batch, self.learners[agent].action_dim))
-            return replay.sample_slots(buffer, k_batch, batch), replay.sample_slots(buffer, k_info, batch), normal
-
-        def drawn_for(i):
-            """Update i's draws: {agent: (slots, info slots, normals) [S, ...]}."""
-            return {a: jax.vmap(lambda b, k, a=a: draws(a, b, jax.random.fold_in(k, i)))(buffers[a], keys[a])
-                    for a in AGENTS}
-
-        def batches_of(agent, drawn):
-            """{agent: (update batch, information batch)} leaves [S, N, ...] from an update's draws."""
-            def one(buffer, slots, info_slots, normal):
-                return {**replay.take(buffer, slots), "target_normal": normal}, replay.take(buffer, info_slots)
-            return jax.vmap(one)(buffers[agent], *drawn[agent])
-
         fused = FusedUpdate(self.learners, AGENTS) if self.cfg.td3.fused_agents else None
+        # which agents' updates take an information step (fused: both, if either has a latent)
+        informed = {a: (fused.padded if fused else self.learners[a]).latent_dim > 0 for a in AGENTS}
 
-        def one_update(states, i, actor, drawn):
-            """Update i (first + i overall) of both agents from its draws (None: drawn here)."""
-            drawn = drawn_for(i) if drawn is None else drawn
+        def split(agent, i):
+            """Each seed's keys of update i of `agent` [S, 3, 2]: its batch's, its information batch's, its noise's."""
+            return jax.vmap(lambda k: jax.random.split(jax.random.fold_in(k, i), 3))(keys[agent])
+
+        def main_draws(i):
+            """Update i's batch slots and target smoothing normals (at each agent's own width), {agent: [S, ...]}."""
+            out = {}
+            for a in AGENTS:
+                k = split(a, i)
+                width = self.learners[a].action_dim
+                out[a] = (jax.vmap(lambda b, kk: replay.sample_slots(b, kk, batch))(buffers[a], k[:, 0]),
+                          jax.vmap(lambda kk, w=width: jax.random.normal(kk, (batch, w)))(k[:, 2]))
+            return out
+
+        def info_slots(i):
+            """Update i's information-batch slots, {agent: [S, N]} (agents that take the step)."""
+            return {a: jax.vmap(lambda b, kk: replay.sample_slots(b, kk, batch))(buffers[a], split(a, i)[:, 1])
+                    for a in AGENTS if informed[a]}
+
+        def take_main(agent, slots, normal):
+            return jax.vmap(lambda b, s, z: {**replay.take(b, s), "target_normal": z})(buffers[agent], slots, normal)
+
+        def take_info(agent, slots):
+            return jax.vmap(replay.take)(buffers[agent], slots)
+
+        # td3.predraw: every update's draws of the epoch made at once before the scan, which reads its step's
+        # slice (the same draws: each from its update's own key); the information batches are drawn and gathered
+        # beforehand for the epoch's information steps only (update i takes one when first + i is a multiple of
+        # info_every), and a step reads its row inside its branch. Else each update draws and gathers its own.
+        predraw = self.cfg.td3.predraw
+        every = self.cfg.td3.info_every
+        steps_info = -(-n // every)  # the most information steps an epoch of n updates can hold
+        info_first = (-first) % every  # the epoch's first update with one
+
+        def pregathered_info():
+            """{agent: information batches [S, K, N, ...]} of the epoch's K possible information steps, in order;
+            fused: both agents' padded and stacked [A, S, K, N, ...]."""
+            slots = jax.vmap(info_slots)(info_first + every * jnp.arange(steps_info))  # {agent: [K, S, N]}
+            out = {a: jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), jax.vmap(lambda s, a=a: take_info(a, s))(slots[a]))
+                   for a in slots}
+            if fused and out:
+                return jax.tree.map(lambda *x: jnp.stack(x), *(fused.fit(out[a]) for a in AGENTS))
+            return out
+
+        def one_update(states, i, actor, drawn, info):
+            """Update i (first + i overall) of both agents from its draws (None: drawn here) and the epoch's
+            gathered information batches (None: drawn here too)."""
+            drawn = main_draws(i) if drawn is None else drawn
+            batches = {a: take_main(a, *drawn[a]) for a in AGENTS}
+            index = None
+            if info is None:
+                slots = info_slots(i)
+                infos = {a: take_info(a, slots[a]) if informed[a] else batches[a] for a in AGENTS}
+            else:
+                index = jnp.clip((i - info_first) // every, 0, steps_info - 1)
             if fused:  # states: both agents' padded and stacked (fused.py)
-                padded = {a: jax.vmap(fused.pad)(*batches_of(a, drawn)) for a in AGENTS}
-                return fused(states, padded, first + i, actor)
+                if info is None:
+                    return fused(states, {a: fused.pad(batches[a], infos[a]) for a in AGENTS}, first + i, actor)
+                if not info:  # no latent: the information batch is not read
+                    return fused(states, {a: fused.pad(batches[a], batches[a]) for a in AGENTS}, first + i, actor)
+                main = {a: fused.fit(batches[a]) for a in AGENTS}
+                return fused(states, main, first + i, actor, stacked_info=info, info_index=index)
             out = {}
             for agent in AGENTS:
                 lrn = self.learners[agent]
-                out[agent] = jax.vmap(lambda s, b, ib: lrn.update(s, b, ib, None, first + i, actor))(
-                    states[agent], *batches_of(agent, drawn))
+                ib, at = (infos[agent], None) if info is None else (info.get(agent, batches[agent]),
+                                                                     index if informed[agent] else None)
+                out[agent] = jax.vmap(lambda s, b, x, at=at, lrn=lrn: lrn.update(s, b, x, None, first + i, actor, at))(
+                    states[agent], batches[agent], ib)
             return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
 
-        # td3.predraw: every update's draws of the epoch made at once, before the scan, which then reads its
-        # step's slice (the same draws: each from its update's own key); else each update draws its own
-        predraw = self.cfg.td3.predraw
-
-        def body(carry, x):
+        def body(carry, x, info):
             states, sums = carry
             j, drawn = x
             for offset in range(period):  # updates j * period + offset; the actor steps at offset 0
                 step = None if not predraw else jax.tree.map(lambda d: d[offset], drawn)
-                states, m = one_update(states, j * period + offset, (offset == 0) if period > 1 else None, step)
+                states, m = one_update(states, j * period + offset, (offset == 0) if period > 1 else None, step,
+                                       info)
                 sums = jax.tree.map(jnp.add, sums, m)
             return (states, sums), None
 
@@ -169,13 +208,14 @@ class OffPolicyTrainer(TrainerBase):
             with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
                 carried = fused.stack(states) if fused else states
                 zero = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), jax.eval_shape(
-                    lambda c: one_update(c, 0, True if period > 1 else None, None)[1], carried))
+                    lambda c: one_update(c, 0, True if period > 1 else None, None, None)[1], carried))
                 steps = jnp.arange(n // period)
-                drawn = None
+                drawn = info = None
                 if predraw:  # [n, ...] -> [n / period, period, ...], in update order
                     drawn = jax.tree.map(lambda d: d.reshape((n // period, period) + d.shape[1:]),
-                                         jax.vmap(drawn_for)(jnp.arange(n)))
-                (carried, sums), _ = jax.lax.scan(body, (carried, zero), (steps, drawn),
+                                         jax.vmap(main_draws)(jnp.arange(n)))
+                    info = pregathered_info()
+                (carried, sums), _ = jax.lax.scan(lambda c, x: body(c, x, info), (carried, zero), (steps, drawn),
                                                   unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
                 states = fused.unstack(carried) if fused else carried
             return states, {a: summary(m) for a, m in sums.items()}
