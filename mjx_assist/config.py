@@ -194,11 +194,13 @@ class TD3Config:
     step runs one set of kernels instead of two, for a GPU where the updates wait on kernel launches
     (docs/benchmarks.md). The same updates to float rounding (tests/test_td3.py)."""
     predraw: bool = False
-    """An epoch's random draws for its updates (every update's batch slots, information-batch slots and target
-    smoothing noise) made at once before the update scan, which then reads each update's slice: the same draws
-    from the same keys, so the same updates, with no random-number kernels inside the loop, for a GPU where the
-    updates wait on kernel launches (docs/benchmarks.md). Costs the draws' memory: for 128 updates of 4 096 with
-    3 seeds, under 60 MB per agent (Jaco)."""
+    """An epoch's random draws for its updates made at once before the update scan, which then reads each
+    update's slice: every update's batch slots and target smoothing noise, and (LTD3) the information batches
+    of the epoch's information steps only, gathered beforehand and read inside the step's branch (drawn
+    otherwise at every update, used at one in info_every). The same draws from the same keys, so the same
+    updates, with no random-number kernels and no information-batch gathers inside the loop, for a GPU where
+    the updates wait on kernel launches (docs/benchmarks.md). Costs the draws' memory: for 128 updates of
+    4 096 with 3 seeds, under 60 MB per agent (Jaco), and about 80 MB per agent of information batches."""
     gemm_bias_grads: bool = False
     """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
     on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time
