@@ -176,6 +176,9 @@ profiles() {
       ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --profile $T/ltd3advw64fuse \
         > $R/bench_profile_ltd3advw64fuse.log 2>&1 ;;
+      ltd3advw64fusepre) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw --profile $T/ltd3advw64fusepre \
+        > $R/bench_profile_ltd3advw64fusepre.log 2>&1 ;;
       # the update scan unrolled 4 steps per loop iteration (td3.update_unroll): fewer host round trips
       wide64u4) $B $W --update-unroll 4 --profile $T/wide64u4 > $R/bench_profile_wide64u4.log 2>&1 ;;
       wide64warpu4) $B $W --impl warp --update-unroll 4 --profile $T/wide64warpu4 \
@@ -473,7 +476,8 @@ esac
 # JOB=next15: next14's shape for what issue 23 still lacks (2026-12-24: fewer updates did not learn; 128 fused
 # updates take 1.08-1.09x PPO-LPPO-adv's wall time, TD3-LTD3-adv in that layout 1.21x): two more seeds of each 2 M
 # row in wide64fuse's layout, trained (~9 min); timed beside PPO-LPPO-adv and PPO-PPO, each with and without
-# td3.predraw (~5 min); then the fused update's profiles (~2.5 min), then TD3-LTD3 and PPO-LPPO, compiled then
+# td3.predraw (~5 min); then TD3-LTD3-adv's profiles with and without it (~2 min; wide64fuse's were taken on
+# 2026-12-24: docs/bench/h100_profile_predraw_20261224), then TD3-LTD3 and PPO-LPPO, compiled then
 # (~4 min). ~22 min after the start; G=1 adds part G as in next14. AB_MEM 0.4 and WARM_MEM 0.08: next14's five
 # compiling arms beside three trained ones filled 76 of the H100's 80 GB.
 case "${JOB:-}" in next13|next14|next15)
@@ -483,7 +487,7 @@ case "${JOB:-}" in next13|next14|next15)
     next13) EA="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse" FA="wide64fuse ltd3w64fuse ltd3adve8kfuse" ;;
     next14) EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse" ;;
     next15) EA="ppo wide64fuse wide64fusepre ltd3advw64fuse ltd3advw64fusepre ppoppo" FA="ltd3w64fuse2 wide64fuse2"
-      PA="wide64fuse wide64fusepre ltd3advw64fuse" LA="ppolppo ltd3w64fuse" ;;
+      PA="ltd3advw64fuse ltd3advw64fusepre" LA="ppolppo ltd3w64fuse" ;;
   esac
   EA=${E_ARMS:-$EA}
   [ $JOB = next15 ] && : "${AB_MEM:=0.4}" "${WARM_MEM:=0.08}"
