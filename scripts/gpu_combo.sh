@@ -98,6 +98,14 @@ speed() {
       ppolppo) $B --method ppo-lppo > $R/bench_train_ppolppo.log 2>&1 ;;
       wide64fusepre) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents --predraw > $R/bench_train_wide64fusepre.log 2>&1 ;;
+      # wide64fuse with the update scan's loop and branches in CUDA graphs too, and with no CUDA graphs: in its
+      # profile (docs/bench/h100_profile_predraw_20261224) a kernel taken out saved 2.9 us of the 7.4 us that the
+      # updates wait per kernel, so most of their wait may be per loop step (a graph's launch or update)
+      wide64fusecmd) XLA_FLAGS="--xla_gpu_enable_command_buffer=+WHILE,+CONDITIONAL" $B --method td3-td3 \
+        --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents \
+        > $R/bench_train_wide64fusecmd.log 2>&1 ;;
+      wide64fusenocmd) XLA_FLAGS="--xla_gpu_enable_command_buffer=" $B --method td3-td3 --num-envs 4096 \
+        --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents > $R/bench_train_wide64fusenocmd.log 2>&1 ;;
       ltd3w64fuse) $B --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3w64fuse.log 2>&1 ;;
       ltd3w64fusepre) $B --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
@@ -477,8 +485,8 @@ esac
 # updates take 1.08-1.09x PPO-LPPO-adv's wall time, TD3-LTD3-adv in that layout 1.21x): two more seeds of each 2 M
 # row in wide64fuse's layout, trained (~9 min); timed beside PPO-LPPO-adv and PPO-PPO, each with and without
 # td3.predraw (~5 min); then TD3-LTD3-adv's profiles with and without it (~2 min; wide64fuse's were taken on
-# 2026-12-24: docs/bench/h100_profile_predraw_20261224), then TD3-LTD3 and PPO-LPPO, compiled then
-# (~4 min). ~22 min after the start; G=1 adds part G as in next14. AB_MEM 0.4 and WARM_MEM 0.08: next14's five
+# 2026-12-24: docs/bench/h100_profile_predraw_20261224), then TD3-LTD3, PPO-LPPO and wide64fuse with and without
+# CUDA graphs for its loops, compiled then (~7 min). ~25 min after the start; G=1 adds part G as in next14. AB_MEM 0.4 and WARM_MEM 0.08: next14's five
 # compiling arms beside three trained ones filled 76 of the H100's 80 GB.
 case "${JOB:-}" in next13|next14|next15)
   ROOT=$PWD
@@ -487,7 +495,7 @@ case "${JOB:-}" in next13|next14|next15)
     next13) EA="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse" FA="wide64fuse ltd3w64fuse ltd3adve8kfuse" ;;
     next14) EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse" ;;
     next15) EA="ppo wide64fuse wide64fusepre ltd3advw64fuse ltd3advw64fusepre ppoppo" FA="ltd3w64fuse2 wide64fuse2"
-      PA="ltd3advw64fuse ltd3advw64fusepre" LA="ppolppo ltd3w64fuse" ;;
+      PA="ltd3advw64fuse ltd3advw64fusepre" LA="ppolppo ltd3w64fuse wide64fusecmd wide64fusenocmd" ;;
   esac
   EA=${E_ARMS:-$EA}
   [ $JOB = next15 ] && : "${AB_MEM:=0.4}" "${WARM_MEM:=0.08}"
