@@ -179,7 +179,7 @@ profiles() {
       wide64stack) $B $W --stacked-critics --profile $T/wide64stack > $R/bench_profile_wide64stack.log 2>&1 ;;
       # both agents' updates in one program (td3.fused_agents): half the update kernels, and less idle?
       wide64fuse) $B $W --fused-agents --profile $T/wide64fuse > $R/bench_profile_wide64fuse.log 2>&1 ;;
-      # JOB=next15: the fused update's kernels, with and without td3.predraw, and TD3-LTD3-adv's in that layout
+      # the fused update's kernels with td3.predraw (2026-12-24, beside wide64fuse), and TD3-LTD3-adv's with and without
       wide64fusepre) $B $W --fused-agents --predraw --profile $T/wide64fusepre > $R/bench_profile_wide64fusepre.log 2>&1 ;;
       ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --profile $T/ltd3advw64fuse \
@@ -486,8 +486,8 @@ esac
 # row in wide64fuse's layout, trained (~9 min); timed beside PPO-LPPO-adv and PPO-PPO, each with and without
 # td3.predraw (~5 min); then TD3-LTD3-adv's profiles with and without it (~2 min; wide64fuse's were taken on
 # 2026-12-24: docs/bench/h100_profile_predraw_20261224), then TD3-LTD3, PPO-LPPO and wide64fuse with and without
-# CUDA graphs for its loops, compiled then (~7 min). ~25 min after the start; G=1 adds part G as in next14. AB_MEM 0.4 and WARM_MEM 0.08: next14's five
-# compiling arms beside three trained ones filled 76 of the H100's 80 GB.
+# CUDA graphs for its loops, compiled then (~7 min). ~25 min after the start; G=1 adds part G as in next14.
+# AB_MEM 0.4 and WARM_MEM 0.08: next14's five compiling arms beside three trained ones filled 76 of the H100's 80 GB.
 case "${JOB:-}" in next13|next14|next15)
   ROOT=$PWD
   jax_studies_setup

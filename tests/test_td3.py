@@ -506,28 +506,24 @@ def test_fused_agents_make_both_agents_updates_in_one_program(tmp_path, method):
         assert cli.parse(["--method", "td3-td3", "--fused-agents", "--run-dir", "/tmp/x"])[0].td3.fused_agents
 
 
-def _scans(jaxpr, length):
-    """The scan equations of `length` steps anywhere in a jaxpr (inside conds, jits and other scans too)."""
+def _equations(jaxpr):
+    """Every equation of a jaxpr and of the jaxprs inside it (conds, jits, scans)."""
     for eqn in jaxpr.eqns:
-        if eqn.primitive.name == "scan" and eqn.params["length"] == length:
-            yield eqn
+        yield eqn
         for v in eqn.params.values():
             for sub in v if isinstance(v, (list, tuple)) else [v]:
                 inner = getattr(sub, "jaxpr", sub)
                 if hasattr(inner, "eqns"):
-                    yield from _scans(inner, length)
+                    yield from _equations(inner)
+
+
+def _scans(jaxpr, length):
+    """The scan equations of `length` steps anywhere in a jaxpr."""
+    return (e for e in _equations(jaxpr) if e.primitive.name == "scan" and e.params["length"] == length)
 
 
 def _primitive_names(jaxpr) -> set[str]:
-    out = set()
-    for eqn in jaxpr.eqns:
-        out.add(eqn.primitive.name)
-        for v in eqn.params.values():
-            for sub in v if isinstance(v, (list, tuple)) else [v]:
-                inner = getattr(sub, "jaxpr", sub)
-                if hasattr(inner, "eqns"):
-                    out |= _primitive_names(inner)
-    return out
+    return {e.primitive.name for e in _equations(jaxpr)}
 
 
 @pytest.mark.parametrize("method,fused", [("td3-td3", False), ("td3-ltd3", False), ("td3-ltd3-adv", True)])

@@ -117,10 +117,9 @@ class FusedUpdate:
         `stacked_info` (both agents' padded information batches drawn beforehand, [A, S, K, N, ...]), on
         {agent: batch} and row `info_index` of those (TD3Learner.update's). Returns the state and {agent:
         metrics [S]} (an agent without a latent reports no information step)."""
-        if stacked_info is None:
-            both = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
-        else:
-            both = (jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents)), stacked_info)
+        both = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
+        if stacked_info is not None:
+            both = (both, stacked_info)
         one = lambda s, b: self.padded.update(s, b[0], b[1], None, count, actor, info_index)  # noqa: E731
         stacked, m = jax.vmap(jax.vmap(one))(stacked, both)
         out = {}

@@ -158,24 +158,26 @@ class OffPolicyTrainer(TrainerBase):
             gathered information batches (None: drawn here too)."""
             drawn = main_draws(i) if drawn is None else drawn
             batches = {a: take_main(a, *drawn[a]) for a in AGENTS}
-            index = None
+            # infos: each agent's information batch for this update (an agent without the step gets its own batch,
+            # which it does not read); None where the epoch's were gathered beforehand (`info`), read at `index`
+            infos = index = None
             if info is None:
                 slots = info_slots(i)
                 infos = {a: take_info(a, slots[a]) if informed[a] else batches[a] for a in AGENTS}
+            elif not info:  # no agent takes the step
+                infos = batches
             else:
                 index = jnp.clip((i - info_first) // every, 0, steps_info - 1)
             if fused:  # states: both agents' padded and stacked (fused.py)
-                if info is None:
+                if infos is not None:
                     return fused(states, {a: fused.pad(batches[a], infos[a]) for a in AGENTS}, first + i, actor)
-                if not info:  # no latent: the information batch is not read
-                    return fused(states, {a: fused.pad(batches[a], batches[a]) for a in AGENTS}, first + i, actor)
                 main = {a: fused.fit(batches[a]) for a in AGENTS}
                 return fused(states, main, first + i, actor, stacked_info=info, info_index=index)
             out = {}
             for agent in AGENTS:
                 lrn = self.learners[agent]
-                ib, at = (infos[agent], None) if info is None else (info.get(agent, batches[agent]),
-                                                                     index if informed[agent] else None)
+                ib, at = ((infos[agent], None) if infos is not None else
+                          (info[agent], index) if informed[agent] else (batches[agent], None))
                 out[agent] = jax.vmap(lambda s, b, x, at=at, lrn=lrn: lrn.update(s, b, x, None, first + i, actor, at))(
                     states[agent], batches[agent], ib)
             return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
