@@ -70,13 +70,14 @@ def parse(argv=None):
                      "parameters and losses stay float32); default float32")
     td3.add_argument("--update-unroll", type=int, help="update-scan steps per loop iteration (fewer host round "
                      "trips on a GPU; the same updates to float rounding); default 1")
-    td3.add_argument("--fused-agents", action="store_true", default=None, help="both agents' updates as "
-                     "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding)")
-    td3.add_argument("--stacked-critics", action="store_true", default=None, help="the twin critics as one network "
+    td3.add_argument("--fused-agents", action=argparse.BooleanOptionalAction, help="both agents' updates as "
+                     "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding); "
+                     "on in the fast preset")
+    td3.add_argument("--stacked-critics", action=argparse.BooleanOptionalAction, help="the twin critics as one network "
                      "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")
-    td3.add_argument("--predraw", action="store_true", default=None, help="an epoch's random draws for its "
+    td3.add_argument("--predraw", action=argparse.BooleanOptionalAction, help="an epoch's random draws for its "
                      "updates made at once before the update loop (no RNG kernels in it; the same draws)")
-    td3.add_argument("--gemm-bias-grads", action="store_true", default=None, help="bias gradients as matrix "
+    td3.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction, help="bias gradients as matrix "
                      "products instead of reductions (faster on a GPU?; the same updates to float rounding)")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "
                      "tensorfloat32 or bf16 (bfloat16 operands, float32 sums); default: JAX's setting")

@@ -33,42 +33,45 @@
 # TD3-LTD3-adv alone, then its protocol row against the committed partners, then the same later stages.
 R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
-# training speed alone on the GPU, 3 seeds each, from the current dir and PYTHONPATH: td3ppo (TD3-TD3 and
-# PPO-LPPO-adv, issue 23's same-card pair), b4k (TD3-TD3 with 4x the batch in 1/4 of the updates), ltd3adv
+# training speed alone on the GPU, 3 seeds each, from the current dir and PYTHONPATH: td3ppo (the fast preset's
+# TD3-TD3 and PPO-LPPO-adv, issue 23's same-card pair), b4k (TD3-TD3 with 4x the batch in 1/4 of the updates), ltd3adv
 speed() {
   local B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
+  # the arms made before 2026-12-25 time what they timed then: O, the fast preset's TD3 layout of 2026-12-21 to
+  # then (1 024 envs x 8 steps, 1 024 updates of batch 1 024), U its unfused updates (the fast preset fuses now)
+  local O="--num-envs 1024 --steps-per-env 8 --batch-size 1024 --update-ratio 0.125" U="--no-fused-agents"
   for part; do
     case $part in
       td3ppo) $B --method td3-td3 ppo-lppo-adv > $R/bench_train_td3.log 2>&1 ;;
-      b4k) $B --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1 ;;
+      b4k) $B $O $U --method td3-td3 --batch-size 4096 --update-ratio 0.03125 > $R/bench_train_b4k.log 2>&1 ;;
       ltd3adv) $B --method td3-ltd3-adv > $R/bench_train_ltd3adv.log 2>&1 ;;
-      # the same with both agents' updates in one program (td3.fused_agents; the fast preset's 1 024 updates)
-      ltd3advfuse) $B --method td3-ltd3-adv --fused-agents > $R/bench_train_ltd3advfuse.log 2>&1 ;;
-      # TD3-TD3's preset with the loops and branches of the update scan as CUDA graphs too, and with no CUDA
+      # the 2026-12-21 preset's TD3-LTD3-adv with both agents' updates in one program (td3.fused_agents; 1 024 updates)
+      ltd3advfuse) $B $O --method td3-ltd3-adv --fused-agents > $R/bench_train_ltd3advfuse.log 2>&1 ;;
+      # the 2026-12-21 preset's TD3-TD3 with the loops and branches of the update scan as CUDA graphs too, and with no CUDA
       # graphs at all: do its 1 024 small sequential updates per epoch pay for launches and host syncs?
-      cmdbuf) XLA_FLAGS="--xla_gpu_enable_command_buffer=+WHILE,+CONDITIONAL" $B --method td3-td3 > $R/bench_train_cmdbuf.log 2>&1 ;;
-      nocmdbuf) XLA_FLAGS="--xla_gpu_enable_command_buffer=" $B --method td3-td3 > $R/bench_train_nocmdbuf.log 2>&1 ;;
+      cmdbuf) XLA_FLAGS="--xla_gpu_enable_command_buffer=+WHILE,+CONDITIONAL" $B $O $U --method td3-td3 > $R/bench_train_cmdbuf.log 2>&1 ;;
+      nocmdbuf) XLA_FLAGS="--xla_gpu_enable_command_buffer=" $B $O $U --method td3-td3 > $R/bench_train_nocmdbuf.log 2>&1 ;;
       # b4k's updates with 4x the envs in 1/4 the steps per epoch (the same transitions): a wider env batch
-      wide) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
+      wide) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
         > $R/bench_train_wide.log 2>&1 ;;
       # wide with half and a quarter of its updates (gpu_td3_ab.sh's wide64 and wide128 arms)
-      wide64) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+      wide64) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         > $R/bench_train_wide64.log 2>&1 ;;
-      wide128) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 \
+      wide128) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.0078125 \
         > $R/bench_train_wide128.log 2>&1 ;;
       # wide64's 64 draws per transition in half and a quarter of its updates at 2x and 4x the batch, the
       # targets as fast per epoch (gpu_td3_ab.sh's wide64b8k and wide64b16k): does an update's cost grow slower
       # than its batch?
-      wide64b8k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 8192 --update-ratio 0.0078125 \
+      wide64b8k) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 8192 --update-ratio 0.0078125 \
         --polyak 0.99 > $R/bench_train_wide64b8k.log 2>&1 ;;
-      wide64b16k) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \
+      wide64b16k) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 --update-ratio 0.00390625 \
         --polyak 0.98 > $R/bench_train_wide64b16k.log 2>&1 ;;
       # wide64 from 8 192 envs x 1 step per epoch (the same transitions and updates; gpu_td3_ab.sh's wide64e8k)
-      wide64e8k) $B --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
+      wide64e8k) $B $U --method td3-td3 --num-envs 8192 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
         > $R/bench_train_wide64e8k.log 2>&1 ;;
       # wide64e8k's draws per transition from 16 384 envs x 1 step (twice the transitions and updates per epoch):
       # the rollout's idle per step (kernel gaps) spread over twice the envs again
-      wide64e16k) $B --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
+      wide64e16k) $B $U --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 --update-ratio 0.015625 \
         > $R/bench_train_wide64e16k.log 2>&1 ;;
       wide64e16kfuse) $B --method td3-td3 --num-envs 16384 --steps-per-env 1 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents > $R/bench_train_wide64e16kfuse.log 2>&1 ;;
@@ -114,13 +117,13 @@ speed() {
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw \
         > $R/bench_train_ltd3advw64fusepre.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
-      wide64stack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
+      wide64stack) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
-      wide64b16kstack) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
+      wide64b16kstack) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
         --update-ratio 0.00390625 --polyak 0.98 --stacked-critics > $R/bench_train_wide64b16kstack.log 2>&1 ;;
       # wide64b16k with the networks computing in bfloat16: at 4x the batch an update is no longer bound by its
       # launches, and its activations' memory traffic (a third of an update at batch 4 096) may then count
-      wide64b16kbfc) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
+      wide64b16kbfc) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
         --update-ratio 0.00390625 --polyak 0.98 --compute-dtype bfloat16 > $R/bench_train_wide64b16kbfc.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
       # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
@@ -153,7 +156,7 @@ speed_cached() {
 # summaries go to bench_profile.jsonl)
 profiles() {
   local B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 1 --epochs 1 --out $R/bench_profile.jsonl"
-  local W="--method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625" T=${TRACE:-/tmp/trace}
+  local W="--method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --no-fused-agents" T=${TRACE:-/tmp/trace}
   for part; do
     case $part in
       td3ppo) $B --method td3-td3 ppo-lppo-adv --profile $T/td3ppo > $R/bench_profile_td3ppo.log 2>&1 ;;
@@ -519,6 +522,20 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
+# JOB=next16 (2026-12-25: wide64fuse's layout is the fast preset now): issue 22's part G first (the Warp
+# iterations, next10_G, ~8 min; calls 2-5 carry warp-lang), then the Jaco protocol on all six methods in the new
+# preset: its TD3 rows and partners trained side by side (runs 3-6 of the plan: ~40 M env steps, ~15 min with
+# their compiles), keeping the TD3 actors' averages (TRAIN_EXTRA: the runs serve both tables), the PPO rows
+# from their committed policies and the old preset's TD3 ones left out (RESTORE), then the evaluation with the z
+# audit and diversity, online actors (~2.5 min). ~27 min after the start. G=0: no part G (~19 min).
+if [ "${JOB:-}" = next16 ]; then
+  if [ "${G:-1}" = 1 ]; then log "next16 part G"; ( warp_studies_setup; next10_G ); fi
+  log "next16: the protocol"
+  METHODS="ppo-ppo ppo-lppo ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv" RUNS="3 4 5 6" RESTORE="pol-jaco-ppo-*" \
+    TRAIN_EXTRA="--actor average" BENCH=0 EVALPY=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  touch $R/DONE
+  exit 0
+fi
 # JOB=speed7: the last minutes of a lease: part B's training speed alone, on MJX-JAX only (no warp-lang to carry)
 if [ "${JOB:-}" = speed7 ]; then
   jax_studies_setup

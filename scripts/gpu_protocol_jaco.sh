@@ -26,7 +26,10 @@ fi
 # ROBOT: the robot whose protocol runs (default jaco; its partners are its own, trained by the same plan)
 ROBOT=${ROBOT:-jaco}
 : > /tmp/restored.txt
-for t in /tmp/whl/runs/pol-*.tgz "$LIVE"/docs/bench/protocol/$ROBOT/policies/pol-*.tgz; do
+# RESTORE: which committed policies to restore (a glob; default all). Since 2026-12-25 the committed TD3 runs are
+# of the fast preset before (docs/robustness.md): no protocol runs, and the old partners' would hold the new
+# partners' directory, so a job that trains the TD3 rows anew restores only the PPO ones (RESTORE="pol-jaco-ppo-*")
+for t in /tmp/whl/runs/pol-*.tgz "$LIVE"/docs/bench/protocol/$ROBOT/policies/${RESTORE:-pol-*}.tgz; do
   [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)" && basename "$t" .tgz >> /tmp/restored.txt
 done
 # METHODS: the table's methods (default ppo-lppo-adv, the paper's headline row; all six over several leases).
@@ -40,11 +43,13 @@ export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(min(0.4, 0.8 / $
 # EXTRA: protocol flags after these (a CPU smoke run: EXTRA="--steps 400 --partner-steps 400 --num-envs 2 ...")
 ARGS="--robots $ROBOT --methods $METHODS --seeds 3 --partners 5 --impl $IMPL --run-root /tmp/runs --out $R/protocol ${EXTRA:-}"
 nvidia-smi > $R/nvidia-smi.txt 2>&1
-python -m mjx_assist.protocol $ARGS --dry-run > $R/plan.txt 2>&1; log "dry run rc=$?"
+# TRAIN_EXTRA: flags of the training's plan only (TRAIN_EXTRA="--actor average": the TD3 caregivers' runs keep
+# their actors' averages, which the online evaluation's plan finds as its runs: both tables from one training)
+python -m mjx_assist.protocol $ARGS ${TRAIN_EXTRA:-} --dry-run > $R/plan.txt 2>&1; log "dry run rc=$?"
 T0=$SECONDS
 pids=()
 for k in $RUNS; do
-  (python -m mjx_assist.protocol $ARGS --only-run $k > $R/train_$k.log 2>&1; log "run $k rc=$? after $((SECONDS - T0)) s") &
+  (python -m mjx_assist.protocol $ARGS ${TRAIN_EXTRA:-} --only-run $k > $R/train_$k.log 2>&1; log "run $k rc=$? after $((SECONDS - T0)) s") &
   pids+=($!)
 done
 ( while [ ! -f $R/TRAINED ]; do sleep 60; for k in $RUNS; do log "run $k: $(tail -c 300 $R/train_$k.log | tr '\r' '\n' | tail -n 1)"; done; done ) &

@@ -7,7 +7,8 @@
 # ppowarp, a PPO arm on MuJoCo Warp, needs calls 2 and 3 to carry warp-lang's parts). Each arm's metrics.csv,
 # config.json, eval.json and train log land in /tmp/res/ab/<arm>/; gpu_lease.sh returns its policies
 # (pol-<arm>.tgz). The preset, ltd3 and ltd3adv arms are the protocol's TD3-TD3, TD3-LTD3 and TD3-LTD3-adv runs
-# (the same configs): carried in .whl/runs/, gpu_protocol_jaco.sh (METHODS=...) finds them done.
+# (the same configs, and so are wide64fuse, ltd3w64fuse and ltd3advw64fuse, measured before the preset was
+# theirs): carried in .whl/runs/, gpu_protocol_jaco.sh (METHODS=...) finds them done.
 set -u
 LIVE=$PWD
 rm -rf /tmp/code && mkdir -p /tmp/code && tar -C "$LIVE" --exclude=./.whl --exclude=./.wp --exclude=./.git -cf - . | tar -C /tmp/code -xf -
@@ -16,11 +17,17 @@ export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 MUJOCO_GL=egl
 R=/tmp/res; mkdir -p $R/ab
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
 nvidia-smi > $R/nvidia-smi.txt 2>&1
-J="--robot jaco --num-seeds 3"
+# P: the fast preset as it is (since 2026-12-25: 4 096 envs x 2 steps, 128 fused updates of batch 4 096 per
+# epoch, wide64fuse's settings). J: the fast preset as it was from 2026-12-21 to then (1 024 envs x 8 steps,
+# 1 024 unfused updates of batch 1 024 per epoch), spelled out, so that the arms below it train what they did
+# then (tests/test_protocol.py compares ratio8 with that A/B's stored config); an arm's own flags come after it.
+P="--robot jaco --num-seeds 3"
+J="$P --num-envs 1024 --steps-per-env 8 --batch-size 1024 --update-ratio 0.125 --no-fused-agents"
 # The A/B of 2026-12-21 (docs/results.md) ran landed (then batch 1024, 1/128 updates per transition), ratio8
-# (1/8), tau05 (1/128, τ 0.05) and ltd3; ratio8 won and is the fast preset since, which `preset` now trains.
+# (1/8), tau05 (1/128, τ 0.05) and ltd3; ratio8 won and was the fast preset until 2026-12-25.
 declare -A FLAGS=(
-  [preset]="$J --method td3-td3"                              # the fast preset: batch 1024, 1/8, polyak 0.995
+  [preset]="$P --method td3-td3"                              # the fast preset (the protocol's TD3-TD3 run)
+  [ratio8]="$J --method td3-td3"                              # the fast preset before it: batch 1024, 1/8
   [ratio128]="$J --method td3-td3 --update-ratio 0.0078125"   # the preset before that A/B (16x fewer updates)
   [ratio16]="$J --method td3-td3 --update-ratio 0.0625"       # half the preset's updates: the wall-time arm
   [tau05]="$J --method td3-td3 --polyak 0.95"                 # the preset with targets 10x faster (τ 0.05)
@@ -88,13 +95,13 @@ declare -A FLAGS=(
   [wide64warpdet]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --impl warp --warp-deterministic"
   # wide64 with the networks computing in bfloat16 (mixed precision: parameters and losses stay float32)
   [wide64bfc]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --compute-dtype bfloat16"
-  [ltd3]="$J --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
+  [ltd3]="$P --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   # TD3-LTD3 with the information step as strong beside the actor's as in the LTD3 reference code (there
   # both at 3e-4, every 4th and 2nd update: half; the preset's 3e-4 every 5th against 1e-3 every 2nd: 0.12):
   # do its receiver's styles then differ (the protocol's diversity: 0.26 rad, PPO-LPPO's 1.74)?
   [ltd3info]="$J --method td3-ltd3 --info-lr 1e-3 --info-every 4"
-  [ltd3adv]="$J --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
-  [ppowarp]="$J --method ppo-lppo-adv --impl warp"            # issue 22: PPO-LPPO-adv (6 M) on MuJoCo Warp,
+  [ltd3adv]="$P --method td3-ltd3-adv"                        # the paper's TD3-LTD3-adv row at 6 M
+  [ppowarp]="$P --method ppo-lppo-adv --impl warp"            # issue 22: PPO-LPPO-adv (6 M) on MuJoCo Warp,
                                                             # against the protocol's JAX run of it
 )
 ARMS=${ARMS:-preset ratio16 ltd3}

@@ -79,6 +79,7 @@ def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_af
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     text = open(os.path.join(root, "scripts", "gpu_combo.sh")).read().replace("\\\n", " ")
     speed = re.search(r'^speed\(\) \{\n\s+local B="python -m mjx_assist.studies.bench_train ([^"]*)"', text, re.M)
+    legacy = re.search(r'^\s+local O="([^"]*)" U="([^"]*)"', text[speed.end():], re.M)  # the 2026-12-21 preset
     prof = re.search(r'^profiles\(\) \{\n\s+local B="python -m mjx_assist.studies.bench_train ([^"]*)"\n'
                      r'\s+local W="([^"]*)"', text, re.M)
     drop_out = lambda flags: re.sub(r"--(out|profile) \S+", "", flags)
@@ -86,12 +87,15 @@ def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_af
     for base, body in ((speed.group(1), text[speed.end():text.index("\n}\n", speed.end())]),
                        (prof.group(1), text[prof.end():text.index("\n}\n", prof.end())])):
         for name, flags in re.findall(r'^\s+(\w+)\) (?:XLA_FLAGS="[^"]*" |\w+=\S+ )?\$B (.*?) >', body, re.M):
-            flags = drop_out(flags.replace("$W", prof.group(2)))
+            flags = drop_out(flags.replace("$W", prof.group(2)).replace("$O", legacy.group(1))
+                             .replace("$U", legacy.group(2)))
             arms.append((name, shlex.split(drop_out(base)) + shlex.split(flags)))
     assert {"wide64", "wide64b8k", "wide64b16k", "wide64b16kstack", "wide64b16kbfc", "ppo"} <= {n for n, _ in arms}
     ab = open(os.path.join(root, "scripts", "gpu_td3_ab.sh")).read()
-    j = re.search(r'^J="([^"]*)"', ab, re.M).group(1)
-    trained = {n: f.replace("$J", j).split() for n, f in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', ab, re.M)}
+    p_ = re.search(r'^P="([^"]*)"', ab, re.M).group(1)
+    j = re.search(r'^J="([^"]*)"', ab, re.M).group(1).replace("$P", p_)
+    trained = {n: f.replace("$J", j).replace("$P", p_).split()
+               for n, f in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', ab, re.M)}
     train_cli, compared = script("train"), []
     for name, argv in arms:
         args, td3 = bench_train.parse(argv)
@@ -105,10 +109,11 @@ def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_af
         assert (cfg.run.num_envs, cfg.run.steps_per_env, cfg.run.num_seeds) == (
             want.run.num_envs, want.run.steps_per_env, want.run.num_seeds), name
         compared.append(name)
-    assert {"wide64", "wide64b8k", "wide64b16k", "wide64b16kstack", "b4k", "wide128"} <= set(compared)
+    assert {"wide64", "wide64b8k", "wide64b16k", "wide64b16kstack", "b4k", "wide128", "ltd3adv",
+            "wide64fuse", "ltd3advw64fuse"} <= set(compared)
     # a fused arm times its unfused twin's run with both agents' updates in one program, nothing else changed
     parsed = {n: bench_train.parse(a) for n, a in arms}
-    for fused in ("wide64fuse", "wide64e8kfuse", "wide64e16kfuse", "ltd3advfuse"):
+    for fused in ("wide64fuse", "wide64e8kfuse", "wide64e16kfuse"):
         (a, td3), (b, td3_b) = parsed[fused], parsed[fused.removesuffix("fuse")]
         assert td3 == {**td3_b, "fused_agents": True}, fused
         assert (a.num_envs, a.steps_per_env, a.method) == (b.num_envs, b.steps_per_env, b.method), fused

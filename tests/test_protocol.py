@@ -671,17 +671,20 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
 
 def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     """scripts/gpu_td3_ab.sh trains its preset, ltd3 and ltd3adv arms with train.py; the Jaco protocol
-    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and the other arms as none of its runs.
-    So must it the ratio8 arm of the A/B of 2026-12-21 (its stored config, docs/bench), which gpu_combo.sh
-    JOB=td3rows carries in as the TD3-TD3 caregivers, and not that A/B's landed arm (the old preset)."""
+    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and so the arms measured in the preset's
+    settings before it was theirs (wide64fuse, ltd3w64fuse, ltd3advw64fuse), and the other arms as none of its
+    runs. The arms over the preset of 2026-12-21 to 2026-12-25 (J) must still train what they did: its ratio8
+    arm is the stored config of the A/B of 2026-12-21 that made it the preset, which is no protocol run now."""
     import re
 
     from mjx_assist.protocol.plan import same_run, wanted_runs
 
     text = open(os.path.join(ROOT, "scripts", "gpu_td3_ab.sh")).read()
-    j = re.search(r'^J="([^"]*)"', text, re.M).group(1)
-    arms = {name: flags.replace("$J", j).split() for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
-    assert set(arms) == {"preset", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
+    p_ = re.search(r'^P="([^"]*)"', text, re.M).group(1)
+    j = re.search(r'^J="([^"]*)"', text, re.M).group(1).replace("$P", p_)
+    arms = {name: flags.replace("$J", j).replace("$P", p_).split()
+            for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
+    assert set(arms) == {"preset", "ratio8", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
                          "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
@@ -695,7 +698,17 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     for name, flags in arms.items():
         cfgs[name] = cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
         found[name] = [i for i, (_, w) in enumerate(wanted) if same_run(cfg, w)]
-    b4k, preset = cfgs["b4k"], cfgs["preset"]  # the same draws per transition as the preset in 1/4 the steps
+    # the fast preset is wide64fuse's settings since 2026-12-25: its TD3 rows are the arms measured in them, bar
+    # the actor's average (which never acts) and how often the full state is saved
+    for row, arm in (("preset", "wide64fuse"), ("ltd3", "ltd3w64fuse"), ("ltd3adv", "ltd3advw64fuse")):
+        c, m = cfgs[row], cfgs[arm]
+        assert (c.run.num_envs, c.run.steps_per_env, c.updates_per_epoch, c.td3.batch_size) == (4096, 2, 128, 4096)
+        assert c.td3.fused_agents and m.td3.average_polyak == (0.0 if row == "preset" else 0.9984), row
+        assert same_run(m, c) and m.run.full_checkpoint_every > m.num_epochs >= c.run.full_checkpoint_every, row
+    # the arms below compare with the fast preset of 2026-12-21 to 2026-12-25, which ratio8 spells out
+    b4k, preset = cfgs["b4k"], cfgs["ratio8"]  # the same draws per transition as the preset in 1/4 the steps
+    assert (preset.run.num_envs, preset.run.steps_per_env, preset.updates_per_epoch) == (1024, 8, 1024)
+    assert not preset.td3.fused_agents
     assert (b4k.td3.batch_size, b4k.updates_per_epoch) == (4096, 256)
     assert b4k.td3.batch_size * b4k.updates_per_epoch == preset.td3.batch_size * preset.updates_per_epoch
     # the wide arms: the preset's transitions per epoch in 2 steps of 4x the envs, at ~128, 64 and 32 draws each
@@ -784,8 +797,10 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     det = cfgs["wide64warpdet"]
     assert det.env == dataclasses.replace(w64warp.env, warp_deterministic=True) and not w64warp.env.warp_deterministic
     assert dataclasses.replace(det, env=w64warp.env, run=w64warp.run) == w64warp
-    # ltd3info: TD3-LTD3 but for the information step's pace, half the actor's as in the LTD3 reference code
-    info, ltd3 = cfgs["ltd3info"].td3, cfgs["ltd3"].td3
+    # ltd3info: the 2026-12-21 preset's TD3-LTD3 but for the information step's pace, half the actor's as in the
+    # LTD3 reference code
+    info = cfgs["ltd3info"].td3
+    ltd3 = train_cli.parse([*j.split(), "--method", "td3-ltd3", "--run-dir", str(tmp_path / "x")])[0].td3
     assert dataclasses.replace(info, info_lr=ltd3.info_lr, info_every=ltd3.info_every) == ltd3
     assert (info.info_lr / info.info_every) / (info.pi_lr / info.policy_delay) == 0.5
     # ppowarp is the protocol's PPO-LPPO-adv run but for the physics backend (its Warp-vs-JAX comparison)
@@ -794,46 +809,55 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     warp = cfgs["ppowarp"]
     as_jax = dataclasses.replace(warp, env=dataclasses.replace(warp.env, impl="jax"))
     assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
-    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio128": [], "ratio16": [], "tau05": [],
+    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "ratio128": [], "ratio16": [], "tau05": [],
                      "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
                      "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
-                     "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3advw64fuse": [],
+                     "ltd3adve8kfuse": [], "wide64fuse": [0], "ltd3w64fuse": [1], "ltd3advw64fuse": [2],
                      "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "ltd3info": [],
                      "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
-    assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])
+    # that A/B's winner is the ratio8 arm, and neither of its arms is the protocol's run since the preset moved on
+    assert same_run(stored["ratio8"], cfgs["ratio8"]) and not same_run(stored["landed"], cfgs["ratio8"])
+    assert not same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])
 
 
 def test_a_td3_run_that_kept_its_actors_average_is_the_protocols_run(tmp_path):
     """The slow average of a TD3 actor never acts in training (tests/test_td3.py: the online actor comes out
     bit-identical), so a run that kept one is the protocol's run of its method, planned with the average it
-    kept: the runs of docs/bench/jaco_td3_avg_20261222 (JOB=avgab of gpu_combo.sh) are the Jaco protocol's
-    TD3-LTD3 and TD3-LTD3-adv rows. A run without the average never stands in for one wanted with it."""
+    kept, as the LTD3 arms of gpu_td3_ab.sh in the fast preset's settings are. A run without the average never
+    stands in for one wanted with it, and a run of the preset before 2026-12-25 (docs/bench/jaco_td3_avg_20261222,
+    JOB=avgab of gpu_combo.sh, then the protocol's rows) is no protocol run now: it is trained anew."""
     from mjx_assist.protocol.plan import plan_runs, same_run, wanted_runs
 
     _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-ltd3", "td3-ltd3-adv", "--seeds", "3",
                                   "--run-root", str(tmp_path / "runs")])
     wanted = dict((w.method, w) for _, w in wanted_runs(spec, base)[:2])
-    bench = pathlib.Path(ROOT, "docs", "bench", "jaco_td3_avg_20261222")
-    stored = {m: TrainConfig.from_json((bench / m / "config.json").read_text()) for m in wanted}
-    assert all(s.td3.average_polyak == 0.9998 and w.td3.average_polyak == 0
-               for s, w in zip(stored.values(), wanted.values()))
-    assert same_run(stored["td3-ltd3"], wanted["td3-ltd3"]) and same_run(stored["td3-ltd3-adv"], wanted["td3-ltd3-adv"])
-    assert not same_run(stored["td3-ltd3"], wanted["td3-ltd3-adv"])
     with_average = lambda cfg, a: dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, average_polyak=a))
-    assert not same_run(wanted["td3-ltd3"], with_average(wanted["td3-ltd3"], 0.9998))  # no average to play
-    assert not same_run(with_average(stored["td3-ltd3"], 0.99), with_average(wanted["td3-ltd3"], 0.9998))
-    # as a lease brings it back (its last policies, under its own name), it is the protocol's done run and keeps
-    # its average; the run without one is still to train
+    kept = {m: with_average(w, 0.9984) for m, w in wanted.items()}
+    assert all(w.td3.average_polyak == 0 for w in wanted.values())
+    assert same_run(kept["td3-ltd3"], wanted["td3-ltd3"]) and same_run(kept["td3-ltd3-adv"], wanted["td3-ltd3-adv"])
+    assert not same_run(kept["td3-ltd3"], wanted["td3-ltd3-adv"])
+    assert not same_run(wanted["td3-ltd3"], with_average(wanted["td3-ltd3"], 0.9984))  # no average to play
+    assert not same_run(with_average(wanted["td3-ltd3"], 0.99), with_average(wanted["td3-ltd3"], 0.9984))
+    bench = pathlib.Path(ROOT, "docs", "bench", "jaco_td3_avg_20261222")
+    old = {m: TrainConfig.from_json((bench / m / "config.json").read_text()) for m in wanted}
+    assert all(o.td3.average_polyak == 0.9998 and o.run.num_envs == 1024 for o in old.values())
+    assert not any(same_run(old[m], wanted[m]) for m in wanted)
+    # as a lease brings it back (its last policies, under its own name): the old preset's run is to train again
     policies = pathlib.Path(ROOT, "docs", "bench", "protocol", "jaco", "policies")
     with tarfile.open(policies / "pol-jaco-td3-ltd3-avg-s0x3-2000000.tgz") as tar:
         tar.extractall(tmp_path, filter="data")
+    run = tmp_path / "runs" / "jaco-td3-ltd3-avg-s0x3-2000000"
     plan = {r.method: r for r in plan_runs(spec, base)}
-    assert plan["td3-ltd3"].status == "done" and plan["td3-ltd3"].dir.name == "jaco-td3-ltd3-avg-s0x3-2000000"
-    assert plan["td3-ltd3"].cfg.td3.average_polyak == 0.9998
+    assert plan["td3-ltd3"].status == "train" and plan["td3-ltd3"].dir.name == "jaco-td3-ltd3-s0x3-2000000"
+    # the same checkpoint under the current preset's config with an average: the protocol's done run, average kept
+    (run / "config.json").write_text(kept["td3-ltd3"].with_run(run_dir=str(run)).to_json())
+    plan = {r.method: r for r in plan_runs(spec, base)}
+    assert plan["td3-ltd3"].status == "done" and plan["td3-ltd3"].dir.name == run.name
+    assert plan["td3-ltd3"].cfg.td3.average_polyak == 0.9984
     assert plan["td3-ltd3-adv"].status == "train" and plan["td3-ltd3-adv"].cfg.td3.average_polyak == 0
 
 

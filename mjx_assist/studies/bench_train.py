@@ -140,13 +140,13 @@ def parse(argv=None):
                    "tensorfloat32, bf16); default: JAX's setting")
     p.add_argument("--update-unroll", type=int, help="TD3 methods: td3.update_unroll (update-scan steps per loop "
                    "iteration); default 1")
-    p.add_argument("--stacked-critics", action="store_true", help="TD3 methods: td3.stacked_critics (the twin "
+    p.add_argument("--stacked-critics", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.stacked_critics (the twin "
                    "critics as one network over stacked parameters)")
-    p.add_argument("--fused-agents", action="store_true", help="TD3 methods: td3.fused_agents (both agents' "
-                   "updates as one program over zero-padded networks)")
-    p.add_argument("--gemm-bias-grads", action="store_true", help="TD3 methods: td3.gemm_bias_grads (bias "
+    p.add_argument("--fused-agents", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.fused_agents (both agents' "
+                   "updates as one program over zero-padded networks); default: the preset's (fused in the fast one)")
+    p.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.gemm_bias_grads (bias "
                    "gradients as matrix products instead of reductions)")
-    p.add_argument("--predraw", action="store_true", help="TD3 methods: td3.predraw (an epoch's draws for its "
+    p.add_argument("--predraw", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.predraw (an epoch's draws for its "
                    "updates made before the update loop)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
@@ -169,10 +169,10 @@ def parse(argv=None):
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
                              ("branchless_delay", False if args.branch_delay else None),
                              ("update_unroll", args.update_unroll),
-                             ("stacked_critics", True if args.stacked_critics else None),
-                             ("fused_agents", True if args.fused_agents else None),
-                             ("gemm_bias_grads", True if args.gemm_bias_grads else None),
-                             ("predraw", True if args.predraw else None))
+                             ("stacked_critics", args.stacked_critics),
+                             ("fused_agents", args.fused_agents),
+                             ("gemm_bias_grads", args.gemm_bias_grads),
+                             ("predraw", args.predraw))
            if v is not None}
     return args, td3
 
