@@ -201,6 +201,11 @@ class TD3Config:
     updates, with no random-number kernels and no information-batch gathers inside the loop, for a GPU where
     the updates wait on kernel launches (docs/benchmarks.md). Costs the draws' memory: for 128 updates of
     4 096 with 3 seeds, under 60 MB per agent (Jaco), and about 80 MB per agent of information batches."""
+    packed_info: bool = False
+    """LTD3: the information step's branch carries the parameters and Adam moments it updates as one float32
+    vector instead of as their 40-odd buffers, each of which the GPU copies at every update (docs/benchmarks.md:
+    44 copy kernels of a fused update's 116). The same updates (the values are only
+    concatenated and sliced: tests/test_td3.py); whether the slices back cost as much is the GPU's to say."""
     gemm_bias_grads: bool = False
     """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
     on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time

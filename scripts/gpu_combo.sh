@@ -116,6 +116,11 @@ speed() {
       ltd3advw64fusepre) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw \
         > $R/bench_train_ltd3advw64fusepre.log 2>&1 ;;
+      # JOB=next16: the fast preset's TD3-LTD3-adv and TD3-LTD3 with the information step's branch carrying one
+      # vector (td3.packed_info; without it the GPU copies 44 buffers per update: h100_next15_20261225)
+      ltd3advpack) $B --method td3-ltd3-adv --packed-info > $R/bench_train_ltd3advpack.log 2>&1 ;;
+      ltd3) $B --method td3-ltd3 > $R/bench_train_ltd3.log 2>&1 ;;
+      ltd3pack) $B --method td3-ltd3 --packed-info > $R/bench_train_ltd3pack.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -527,12 +532,21 @@ esac
 # preset: its TD3 rows and partners trained side by side (runs 3-6 of the plan: ~40 M env steps, ~15 min with
 # their compiles), keeping the TD3 actors' averages (TRAIN_EXTRA: the runs serve both tables), the PPO rows
 # from their committed policies and the old preset's TD3 ones left out (RESTORE), then the evaluation with the z
-# audit and diversity, online actors (~2.5 min). ~27 min after the start. G=0: no part G (~19 min).
+# audit and diversity, online actors (~2.5 min), then (T_ARMS) the preset's TD3-LTD3-adv timed with and without
+# td3.packed_info beside PPO-LPPO-adv, compiled beside the training (~2 min; the training at 0.16 of the GPU a
+# run, the compiles at 0.07 each). ~30 min after the start: a lease cut short loses the timing first. G=0: no
+# part G (~22 min).
 if [ "${JOB:-}" = next16 ]; then
   if [ "${G:-1}" = 1 ]; then log "next16 part G"; ( warp_studies_setup; next10_G ); fi
+  TA=${T_ARMS:-ppo ltd3adv ltd3advpack}
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_PREALLOCATE=false; WARM_MEM=${WARM_MEM:-0.07} speed_warm $TA ) &
   log "next16: the protocol"
   METHODS="ppo-ppo ppo-lppo ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv" RUNS="3 4 5 6" RESTORE="pol-jaco-ppo-*" \
-    TRAIN_EXTRA="--actor average" BENCH=0 EVALPY=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+    TRAIN_EXTRA="--actor average" TRAIN_MEM=${TRAIN_MEM:-0.16} BENCH=0 EVALPY=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
+  wait  # the compiles
+  log "next16: timing $TA"
+  ( jax_studies_setup; export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $TA )
   touch $R/DONE
   exit 0
 fi

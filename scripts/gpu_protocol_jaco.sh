@@ -39,7 +39,8 @@ METHODS=${METHODS:-ppo-lppo-adv}
 set -- $METHODS
 RUNS=${RUNS:-$(seq -s ' ' 0 $#)}
 set -- $RUNS
-export XLA_PYTHON_CLIENT_MEM_FRACTION=$(python3 -c "print(round(min(0.4, 0.8 / $#), 2))")
+# TRAIN_MEM: each training process's GPU share (default: 0.8 over the runs, at most 0.4)
+export XLA_PYTHON_CLIENT_MEM_FRACTION=${TRAIN_MEM:-$(python3 -c "print(round(min(0.4, 0.8 / $#), 2))")}
 # EXTRA: protocol flags after these (a CPU smoke run: EXTRA="--steps 400 --partner-steps 400 --num-envs 2 ...")
 ARGS="--robots $ROBOT --methods $METHODS --seeds 3 --partners 5 --impl $IMPL --run-root /tmp/runs --out $R/protocol ${EXTRA:-}"
 nvidia-smi > $R/nvidia-smi.txt 2>&1

@@ -684,8 +684,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     j = re.search(r'^J="([^"]*)"', text, re.M).group(1).replace("$P", p_)
     arms = {name: flags.replace("$J", j).replace("$P", p_).split()
             for name, flags in re.findall(r'^\s+\[(\w+)\]="([^"]*)"', text, re.M)}
-    assert set(arms) == {"preset", "ratio8", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64", "wide128",
-                         "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
+    assert set(arms) == {"preset", "ratio8", "ratio128", "ratio16", "tau05", "wide4k", "b4k", "wide", "wide64",
+                         "wide128", "wide64bf", "wide64bfc", "wide64warp", "wide64warpdet", "wide64b8k", "wide64b16k",
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
                          "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "wide64fuse2",
@@ -809,9 +809,9 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     warp = cfgs["ppowarp"]
     as_jax = dataclasses.replace(warp, env=dataclasses.replace(warp.env, impl="jax"))
     assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
-    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "ratio128": [], "ratio16": [], "tau05": [],
-                     "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [], "wide64bfc": [],
-                     "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
+    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "ratio128": [], "ratio16": [],
+                     "tau05": [], "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [],
+                     "wide64bfc": [], "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
                      "ltd3adve8kfuse": [], "wide64fuse": [0], "ltd3w64fuse": [1], "ltd3advw64fuse": [2],

@@ -572,6 +572,38 @@ def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, 
     assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.predraw
 
 
+@pytest.mark.parametrize("method,fused", [("td3-ltd3", False), ("td3-ltd3-adv", True)])
+def test_packed_information_branch_makes_the_same_updates_with_few_buffers(tmp_path, method, fused):
+    """td3.packed_info: the information step's branch carries the actor's and posterior's parameters and their
+    Adam state as one float32 vector (and the step count) where it carried each of them; trained with and
+    without it, both agents end with the same parameters, optimiser states, targets and metrics after 4 epochs
+    (information steps every 3rd update, so at other places in each epoch), and each of the update scan's
+    branches returns at most 4 arrays (vector, count, loss, error) where it returned dozens."""
+    runs = {}
+    for packed in (False, True):
+        td3 = dataclasses.replace(SMALL, packed_info=packed, fused_agents=fused, info_every=3)
+        cfg = probe_cfg(tmp_path, f"packed{packed}", method=method, td3=td3, total_steps=16 * 10 * 4)
+        trainer = make_trainer(cfg, UnevenProbeEnv())
+        carry = trainer.init(0)
+        (loop,) = _scans(jax.make_jaxpr(trainer._epoch)(carry).jaxpr, cfg.updates_per_epoch // cfg.td3.policy_delay)
+        outputs = [len(e.outvars) for e in _equations(loop.params["jaxpr"].jaxpr) if e.primitive.name == "cond"]
+        assert len(outputs) == cfg.td3.policy_delay  # one information branch per update of a scan step
+        assert max(outputs) <= 4 if packed else min(outputs) >= 20, outputs
+        carry, m = trainer.run(carry, 4)
+        runs[packed] = (carry.agents, m)
+    (agents, m), (agents_p, m_p) = runs[False], runs[True]
+    assert float(m_p["train/human/info_steps"][-1, 0]) == 14 and float(m_p["train/human/info_loss"][-1, 0]) > 0
+    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_p), strict=True):
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+    assert set(m) == set(m_p)
+    for k in m:
+        np.testing.assert_allclose(m[k], m_p[k], rtol=1e-4, atol=1e-5, err_msg=k)
+    cli = script("train")
+    assert cli.parse(["--method", "td3-ltd3", "--packed-info", "--run-dir", "/tmp/x"])[0].td3.packed_info
+    with pytest.raises(SystemExit):
+        cli.parse(["--method", "td3-td3", "--packed-info", "--run-dir", "/tmp/x"])  # no information step
+
+
 def test_bfloat16_compute_keeps_float32_parameters_and_close_losses():
     # mixed precision: the same float32 parameters from the same key, float32 outputs, bf16 activations
     f32 = TD3Learner(3, 2, dataclasses.replace(SMALL, hidden=(256, 256)), latent_dim=2)

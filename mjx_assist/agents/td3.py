@@ -15,6 +15,8 @@ update counter, shared by every seed, so the skipped steps are real branches und
 
 from __future__ import annotations
 
+import itertools
+import math
 from typing import Any
 
 import jax
@@ -184,23 +186,61 @@ class TD3Learner:
         metrics.update(pi_loss=pi_loss, pi_step=do_actor.astype(jnp.float32))
 
         if self.latent_dim:
-            def info_step(operand):
-                params, opt = operand
-                part = self._info_part(params)
+            def info_step(operand):  # the actor's and posterior's parameters and their Adam state
+                part, opt_info = operand
                 rows = info_batch if info_index is None else jax.tree.map(lambda x: x[info_index], info_batch)
                 (loss, m), grads = jax.value_and_grad(self.info_loss, has_aux=True)(part, target["q"], rows)
-                part, opt_info = _step(self.opt["info"], grads, part, opt["info"])
-                return ({**params, **part}, {**opt, "info": opt_info}), (loss, m["info_mse"])
+                return _step(self.opt["info"], grads, part, opt_info), (loss, m["info_mse"])
 
             do_info = count % c.info_every == 0
-            (params, opt), (info_loss, info_mse) = jax.lax.cond(
-                do_info, info_step, lambda o: (o, (jnp.zeros(()), jnp.zeros(()))), (params, opt))
+            cond = packed_cond if c.packed_info else jax.lax.cond
+            skip = lambda o: (o, (jnp.zeros(()), jnp.zeros(())))  # noqa: E731
+            (part, opt["info"]), (info_loss, info_mse) = cond(do_info, info_step, skip,
+                                                              (self._info_part(params), opt["info"]))
+            params.update(part)
             metrics.update(info_loss=info_loss, info_mse=info_mse, info_step=do_info.astype(jnp.float32))
         return TD3State(params=params, target=target, opt=opt, average=average), metrics
 
     @staticmethod
     def _info_part(params):
         return {"pi": params["pi"], "info": params["info"]}
+
+
+def packed_cond(pred, true_fn, false_fn, operand):
+    """jax.lax.cond(pred, true_fn, false_fn, operand), each branch returning (new operand, aux), with the operand's
+    float32 leaves carried through the branch as one vector (td3.packed_info). A GPU runs a branch that passes a
+    buffer through by copying it, one copy kernel per buffer: 44 per fused LTD3 update, a third of its kernels
+    (docs/benchmarks.md), where one vector takes one; slicing it back costs a kernel per leaf unless XLA fuses
+    them, which only a GPU timing tells. The same values: the leaves are only concatenated and sliced."""
+    leaves, tree = jax.tree.flatten(operand)
+    packed = [i for i, x in enumerate(leaves) if x.dtype == jnp.float32]
+    if len(packed) < 2:
+        return jax.lax.cond(pred, true_fn, false_fn, operand)
+    others = [i for i in range(len(leaves)) if i not in packed]
+    shapes = [leaves[i].shape for i in packed]
+    ends = list(itertools.accumulate(math.prod(shape) for shape in shapes))
+
+    def pack(tree_):
+        ls = jax.tree.leaves(tree_)
+        return jnp.concatenate([ls[i].reshape(-1) for i in packed]), [ls[i] for i in others]
+
+    def unpack(carried):
+        vec, rest = carried
+        ls = [None] * len(leaves)
+        for i, start, end, shape in zip(packed, [0, *ends[:-1]], ends, shapes):
+            ls[i] = vec[start:end].reshape(shape)
+        for i, x in zip(others, rest):
+            ls[i] = x
+        return jax.tree.unflatten(tree, ls)
+
+    def branch(fn):
+        def run(carried):
+            new, aux = fn(unpack(carried))
+            return pack(new), aux
+        return run
+
+    carried, aux = jax.lax.cond(pred, branch(true_fn), branch(false_fn), pack(operand))
+    return unpack(carried), aux
 
 
 def _step(optimiser, grads, params, opt_state):

@@ -140,14 +140,17 @@ def parse(argv=None):
                    "tensorfloat32, bf16); default: JAX's setting")
     p.add_argument("--update-unroll", type=int, help="TD3 methods: td3.update_unroll (update-scan steps per loop "
                    "iteration); default 1")
-    p.add_argument("--stacked-critics", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.stacked_critics (the twin "
-                   "critics as one network over stacked parameters)")
-    p.add_argument("--fused-agents", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.fused_agents (both agents' "
-                   "updates as one program over zero-padded networks); default: the preset's (fused in the fast one)")
-    p.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.gemm_bias_grads (bias "
-                   "gradients as matrix products instead of reductions)")
-    p.add_argument("--predraw", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.predraw (an epoch's draws for its "
-                   "updates made before the update loop)")
+    p.add_argument("--stacked-critics", action=argparse.BooleanOptionalAction,
+                   help="TD3 methods: td3.stacked_critics (the twin critics as one network over stacked parameters)")
+    p.add_argument("--fused-agents", action=argparse.BooleanOptionalAction,
+                   help="TD3 methods: td3.fused_agents (both agents' updates as one program over zero-padded "
+                   "networks); default: the preset's (fused in the fast one)")
+    p.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction,
+                   help="TD3 methods: td3.gemm_bias_grads (bias gradients as matrix products instead of reductions)")
+    p.add_argument("--predraw", action=argparse.BooleanOptionalAction,
+                   help="TD3 methods: td3.predraw (an epoch's draws for its updates made before the update loop)")
+    p.add_argument("--packed-info", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.packed_info "
+                   "(LTD3's information-step branch carries what it updates as one vector)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--warp-deterministic", action="store_true", help="the Warp runs with env.warp_deterministic "
@@ -172,7 +175,7 @@ def parse(argv=None):
                              ("stacked_critics", args.stacked_critics),
                              ("fused_agents", args.fused_agents),
                              ("gemm_bias_grads", args.gemm_bias_grads),
-                             ("predraw", args.predraw))
+                             ("predraw", args.predraw), ("packed_info", args.packed_info))
            if v is not None}
     return args, td3
 
@@ -227,6 +230,8 @@ def main(argv=None):
                                     "td3_gemm_bias_grads": cfg.td3.gemm_bias_grads
                                     if METHODS[method].off_policy else None,
                                     "td3_predraw": cfg.td3.predraw
+                                    if METHODS[method].off_policy else None,
+                                    "td3_packed_info": cfg.td3.packed_info
                                     if METHODS[method].off_policy else None}) + "\n")
 
 
