@@ -536,6 +536,17 @@ def _primitive_names(jaxpr) -> set[str]:
     return {e.primitive.name for e in _equations(jaxpr)}
 
 
+def _assert_same_training(run, other):
+    """Two runs' (agents, metrics) equal to float rounding: every parameter, optimiser state and target, and
+    every metric (LTD3's probe runs amplify rounding)."""
+    (agents, m), (agents_o, m_o) = run, other
+    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_o), strict=True):
+        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+    assert set(m) == set(m_o)
+    for k in m:
+        np.testing.assert_allclose(m[k], m_o[k], rtol=1e-4, atol=1e-5, err_msg=k)
+
+
 @pytest.mark.parametrize("method,fused", [("td3-td3", False), ("td3-ltd3", False), ("td3-ltd3-adv", True)])
 def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, fused):
     """td3.predraw: an epoch's draws for its updates (batch slots and smoothing noise for every update, the
@@ -562,11 +573,7 @@ def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, 
     assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
     if method != "td3-td3":  # of updates 120-159 (the 4th epoch's), 14 are multiples of 3; epochs 2 and 3 had
         assert float(m_p["train/human/info_steps"][-1, 0]) == 14  # 13, their first at offsets 2 and 1
-    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_p), strict=True):
-        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
-    assert set(m) == set(m_p)
-    for k in m:
-        np.testing.assert_allclose(m[k], m_p[k], rtol=1e-4, atol=1e-5, err_msg=k)
+    _assert_same_training((agents, m), (agents_p, m_p))
     cli = script("train")
     assert cli.parse(["--method", "td3-td3", "--predraw", "--run-dir", "/tmp/x"])[0].td3.predraw
     assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.predraw
@@ -593,11 +600,7 @@ def test_packed_information_branch_makes_the_same_updates_with_few_buffers(tmp_p
         runs[packed] = (carry.agents, m)
     (agents, m), (agents_p, m_p) = runs[False], runs[True]
     assert float(m_p["train/human/info_steps"][-1, 0]) == 14 and float(m_p["train/human/info_loss"][-1, 0]) > 0
-    for x, y in zip(jax.tree.leaves(agents), jax.tree.leaves(agents_p), strict=True):
-        np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
-    assert set(m) == set(m_p)
-    for k in m:
-        np.testing.assert_allclose(m[k], m_p[k], rtol=1e-4, atol=1e-5, err_msg=k)
+    _assert_same_training((agents, m), (agents_p, m_p))
     cli = script("train")
     assert cli.parse(["--method", "td3-ltd3", "--packed-info", "--run-dir", "/tmp/x"])[0].td3.packed_info
     with pytest.raises(SystemExit):
