@@ -437,11 +437,13 @@ next8_D() {
 #     ltd3adve8kfuse compiled at once, then timed (~9 min);
 # (G) next10's.
 next10_G() {
-  local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --batch 32768 65536 --steps 25 --repeats 3"
-  for v in faithful iterations_3 iterations_2; do
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $be --variant $v --out $R/bench_iterations.jsonl > $R/bench_iterations_$v.log 2>&1
-    log "bench warp $v rc=$?"
-  done
+  # one process per variant and batch: a second Warp env in a process may fail its graph capture (next16)
+  local be="python -m mjx_assist.studies.bench --robot jaco --impl warp --steps 25 --repeats 3"
+  for b in ${G_BATCHES:-32768 65536}; do for v in ${G_VARIANTS:-faithful iterations_3 iterations_2}; do
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.85 $be --batch $b --variant $v --out $R/bench_iterations.jsonl \
+      > $R/bench_iterations_${v}_$b.log 2>&1
+    log "bench warp $v $b rc=$?"
+  done; done
 }
 next9_E() {
   local arms="ppo wide64 wide64e8k wide64fuse wide64e8kfuse ltd3adv ltd3advfuse"
@@ -547,6 +549,32 @@ if [ "${JOB:-}" = next16 ]; then
   log "next16: timing $TA"
   ( jax_studies_setup; export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
     XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $TA )
+  touch $R/DONE
+  exit 0
+fi
+# JOB=next17 (2026-12-25): does a training run repeat its seed on the GPU? next16's protocol run of TD3-LTD3 (the
+# config, seeds and kind of card of next13's ltd3w64fuse) parted from that run in epoch 1's losses at the 7th
+# digit, and ended elsewhere (seed 1: -31.6 against 76.6). studies/repeat_train trains one short run twice, each
+# in a fresh process without a compilation cache, per XLA_FLAGS setting (none; XLA's deterministic ops; no
+# autotuning, TD3-TD3 only), and compares the metrics and last policies exactly: TD3-TD3 and TD3-LTD3-adv of the
+# fast preset (5 epochs, 3 seeds) and PPO-LPPO-adv (2 epochs), each pair alone on the GPU (~12 min). Then what
+# the deterministic ops cost (bench_train, ~4 min), then part G on this card (faithful and iterations_3 at
+# 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5 carry warp-lang). ~23 min after the start.
+if [ "${JOB:-}" = next17 ]; then
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+    T="python -m mjx_assist.studies.repeat_train --out $R/repeat_train.jsonl --xla-flags="
+    D="--xla-flags=--xla_gpu_deterministic_ops=true"
+    $T $D --xla-flags=--xla_gpu_autotune_level=0 -- --robot jaco --method td3-td3 --num-seeds 3 \
+      --total-steps 40960 > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?"
+    $T $D -- --robot jaco --method td3-ltd3-adv --num-seeds 3 --total-steps 40960 > $R/repeat_ltd3adv.log 2>&1
+    log "repeat_train td3-ltd3-adv rc=$?"
+    $T $D -- --robot jaco --method ppo-lppo-adv --num-seeds 3 --total-steps 102400 > $R/repeat_ppo.log 2>&1
+    log "repeat_train ppo-lppo-adv rc=$?"
+    speed ppo ltd3adv
+    export XLA_FLAGS=--xla_gpu_deterministic_ops=true
+    R=$R/det; mkdir -p $R; speed ppo ltd3adv )
+  log "next17 part G"
+  ( warp_studies_setup; G_VARIANTS=${G_VARIANTS:-faithful iterations_3} next10_G )
   touch $R/DONE
   exit 0
 fi
