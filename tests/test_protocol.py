@@ -861,6 +861,34 @@ def test_a_td3_run_that_kept_its_actors_average_is_the_protocols_run(tmp_path):
     assert plan["td3-ltd3-adv"].status == "train" and plan["td3-ltd3-adv"].cfg.td3.average_polyak == 0
 
 
+def test_the_committed_table_runs_of_the_fast_preset_are_the_protocols_runs(tmp_path):
+    """The Jaco table of 2026-12-25 (docs/bench/protocol/jaco_20261225, JOB=next16): its four TD3 runs, trained
+    by the protocol in the fast preset of that day and brought back as their last policies, with the PPO rows'
+    committed policies, are found done by the six-method command that made them (--actor average: the TD3
+    caregivers kept the average). A change to the preset, the plan or the run names that would retrain them
+    fails here."""
+    from mjx_assist.protocol.plan import plan_runs
+
+    bench = pathlib.Path(ROOT, "docs", "bench", "protocol")
+    archives = sorted((bench / "jaco_20261225" / "policies").glob("pol-*.tgz"))
+    archives += sorted((bench / "jaco" / "policies").glob("pol-jaco-ppo-*.tgz"))
+    assert len(archives) == 7
+    for archive in archives:
+        with tarfile.open(archive) as tar:
+            tar.extractall(tmp_path, filter="data")
+    methods = ["ppo-ppo", "ppo-lppo", "ppo-lppo-adv", "td3-td3", "td3-ltd3", "td3-ltd3-adv"]
+    _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", *methods, "--seeds", "3", "--partners", "5",
+                                  "--actor", "average", "--run-root", str(tmp_path / "runs")])
+    plan = plan_runs(spec, base)
+    names = ["jaco-ppo-ppo-s0x3-6000000", "jaco-ppo-lppo-s0x3-6000000", "jaco-ppo-lppo-adv-s0x3-6000000",
+             "jaco-td3-td3-avg-s0x3-2000000", "jaco-td3-ltd3-avg-s0x3-2000000",
+             "jaco-td3-ltd3-adv-avg-s0x3-6000000", "jaco-td3-td3-s1000x5-2000000"]
+    assert sorted(a.name[4:-4] for a in archives) == sorted(names)
+    assert [(r.status, r.dir.name) for r in plan] == [("done", n) for n in names]
+    td3 = {r.method: r.cfg for r in plan if r.method.startswith("td3")}
+    assert all(c.run.num_envs == 4096 and c.td3.fused_agents and c.td3.batch_size == 4096 for c in td3.values())
+
+
 def test_actor_average_trains_td3_runs_with_the_average_and_tabulates_it(tmp_path):
     """--actor average: the TD3 caregivers' runs keep the slow average of their actors (named ...-avg-...), the
     partners do not, and the table's cells are the averaged actors' returns: those of the engine on the same
