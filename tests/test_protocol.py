@@ -104,9 +104,9 @@ def test_trains_each_method_and_a_disjoint_partner_population(first):
     assert (partner.method, partner.run.seed, partner.run.num_seeds) == ("ppo-ppo", 1000, 2)
     # said up front: 4 runs x 2 seeds x 4 epochs x 80 steps
     assert "4 runs: 4 to train, 0 to resume, 0 reused; 2,560 env steps to do" in first.logs
-    assert "(full matrix): 48 caregiver-receiver pairings x 3 episodes" in first.logs
-    # one batch: 48 pairings, 2 x 2 grids of 9 styles, 2 x 2 seeds of 4 corners
-    assert "jaco: evaluating 56 of 56 results: 100 pairings x 3 episodes (0 cached)" in first.logs
+    assert "(full matrix): 48 caregiver-receiver pairings and 2 partners' own pairs x 3 episodes" in first.logs
+    # one batch: 48 pairings, the 2 partners' own, 2 x 2 grids of 9 styles, 2 x 2 seeds of 4 corners
+    assert "jaco: evaluating 58 of 58 results: 102 pairings x 3 episodes (0 cached)" in first.logs
 
 
 def test_matrix_cells_are_the_pairings_they_name(first):
@@ -139,6 +139,26 @@ def test_matrix_cells_are_the_pairings_they_name(first):
     assert cell["train"]["seeds"][1] == pytest.approx(own.mean(), rel=1e-5)
     assert cell["test"]["seeds"][1] == pytest.approx(returns[5, 6:].mean(), rel=1e-5)
     assert cell["train"]["mean"] == pytest.approx(np.mean([returns[4, 4].mean(), own.mean()]), rel=1e-5)
+
+
+def test_the_partner_population_is_tabulated_with_itself(first):
+    """Each partner seed's own pair (its caregiver with its receiver, on the start states of its seed's key) is
+    evaluated beside the table, with what the table's caregivers score with its receiver: table.json's
+    partner_pairs against episodes played here by the per-pairing loop and the matrix's partner columns."""
+    table = read(first.out / "table.json")
+    pairs = table["partner_pairs"]["jaco"]
+    env = ProbeEnv()
+    partner = LoadedRun(run_dir(first.root, "ppo-ppo", 1000), env=env)
+    loop = Stepwise(env, EPISODES)
+    for j in range(2):
+        own = loop.play(Pairing(partner, j, partner, j, jax.random.fold_in(jax.random.PRNGKey(0), j)))
+        assert pairs["own"][j] == pytest.approx(float(np.mean(own["return"])), rel=1e-5)
+        assert pairs["own_task_success"][j] == pytest.approx(float(np.mean(own["task_success"])))
+    m = read(first.out / "crossplay.json")["matrices"]["jaco"]
+    means = np.array(m["mean"], np.float64)  # the full matrix: every caregiver row with both partners
+    np.testing.assert_allclose(pairs["with_caregivers"], means[:, 6:].mean(0), rtol=1e-6)
+    md = (first.out / "table.md").read_text()
+    assert "## The partner population" in md and f"| jaco | 1 | {pairs['own'][1]:.1f} |" in md
 
 
 def test_table_statistics_come_from_the_matrix(first):
@@ -215,7 +235,8 @@ def test_audit_diversity_and_figure_files(first):
 # --------------------------------------------------------------------------------------------------- resuming
 def test_a_second_call_trains_and_evaluates_nothing(first):
     evals = sorted((first.out / "evals").glob("*.json"))
-    assert len(evals) == len(first.evaluated) == 48 + 2 * 2 + 2 * 2  # pairings, z grids, corner styles
+    # pairings, the partners' own pairs, z grids, corner styles
+    assert len(evals) == len(first.evaluated) == 48 + 2 + 2 * 2 + 2 * 2
     assert all(read(p)["key"]["env"] and read(p)["key"]["code"] for p in evals)  # the env and code they used
     mtimes = [p.stat().st_mtime_ns for p in evals]
     trainer = Trainer()
@@ -265,7 +286,7 @@ def test_finished_runs_carried_as_their_last_policies_are_reused(first, tmp_path
     out = protocol(spec_for(tmp_path / "runs", out_dir=str(tmp_path / "out")), trainer)
     assert trainer.calls == []
     assert "4 runs: 0 to train, 0 to resume, 4 reused; 0 env steps to do" in out.logs
-    assert len(out.evaluated) == 56  # computed anew, not read from the first output dir
+    assert len(out.evaluated) == 58  # computed anew, not read from the first output dir
     assert read(tmp_path / "out" / "table.json")["cells"] == read(first.out / "table.json")["cells"]
 
 
@@ -273,7 +294,7 @@ def test_z_grid_0_evaluates_the_table_columns_alone(first, tmp_path):
     """--z-grid 0 (a CPU's budget): only the cross-play pairings are evaluated, with the very numbers of the full
     protocol; no audit or diversity is computed, written or tabulated, and table.md says so."""
     out = protocol(spec_for(first.root, out_dir=str(tmp_path / "out"), z_grid=0))
-    assert len(out.evaluated) == 48 and all(pathlib.Path(p).name.startswith("pairing-") for p in out.evaluated)
+    assert len(out.evaluated) == 50 and all(pathlib.Path(p).name.startswith("pairing-") for p in out.evaluated)
     assert not (tmp_path / "out" / "audit.json").exists() and not (tmp_path / "out" / "diversity.json").exists()
     table, full = read(tmp_path / "out" / "table.json"), read(first.out / "table.json")
     assert table["cells"] == full["cells"] and table["ordering"] == full["ordering"]
@@ -575,7 +596,7 @@ def test_dry_run_says_what_it_would_do(tmp_path, capsys):
     assert f"14 runs: 14 to train, 0 to resume, 0 reused; {2 * per_robot:,} env steps to do" in out
     assert "jaco-td3-td3-s1000x5-2000000" in out and "jaco-td3-ltd3-adv-s0x5-6000000" in out
     # per robot, 30 caregiver seeds with their own receiver and 5 partners (the table's cells)
-    assert "(table matrix): 360 caregiver-receiver pairings x 10 episodes" in out
+    assert "(table matrix): 360 caregiver-receiver pairings and 10 partners' own pairs x 10 episodes" in out
     assert not list(tmp_path.iterdir())  # nothing written
 
 
@@ -640,8 +661,9 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
     assert r.returncode == 0, r.stderr[-3000:]
     out = tmp_path / "out"
     assert "2 runs: 2 to train, 0 to resume, 0 reused; 80 env steps to do" in r.stderr
-    # 1 caregiver seed with its own receiver and 1 partner, 4 z of the grid, 4 corners: one batch
-    assert "jaco: evaluating 4 of 4 results: 10 pairings x 2 episodes (0 cached)" in r.stderr
+    # 1 caregiver seed with its own receiver and 1 partner, the partner's own pair, 4 z of the grid, 4 corners:
+    # one batch
+    assert "jaco: evaluating 5 of 5 results: 11 pairings x 2 episodes (0 cached)" in r.stderr
     for name in ("table.md", "table.json", "crossplay.json", "audit.json", "diversity.json", "plan.json",
                  "crossplay_jaco.png", "zaudit_jaco_ppo-lppo-adv.png"):
         assert (out / name).is_file() and (out / name).stat().st_size > 100, name
@@ -664,7 +686,7 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
     again = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3000, check=False)
     assert again.returncode == 0, again.stderr[-3000:]
     assert "2 runs: 0 to train, 0 to resume, 2 reused; 0 env steps to do" in again.stderr
-    assert "protocol: 0 evaluations computed, 4 reused" in again.stderr
+    assert "protocol: 0 evaluations computed, 5 reused" in again.stderr
     assert [p.stat().st_mtime_ns for p in evals] == mtimes
     assert read(out / "table.json")["cells"] == table["cells"]
 
@@ -925,7 +947,8 @@ def test_actor_average_trains_td3_runs_with_the_average_and_tabulates_it(tmp_pat
     trainer = Trainer()
     online = run_protocol(dataclasses.replace(spec, actor="online"), base, lambda robot: ProbeEnv(),
                           train_fn=trainer, log=logs.append)
-    assert trainer.calls == [] and online["reused"] == 2 * 3 and online["evaluated"] == 2 * 3
+    # (and the 2 partners' own pairs, online actors in both passes)
+    assert trainer.calls == [] and online["reused"] == 2 * 3 + 2 and online["evaluated"] == 2 * 3
     assert online["table"]["td3_actor"] == {"actor": "online", "average_polyak": None}
     np.testing.assert_allclose(cell(online["table"], "td3-td3")["train"]["seeds"], seeds["online"], rtol=1e-5)
     assert cell(online["table"], "ppo-ppo") == cell(result["table"], "ppo-ppo")

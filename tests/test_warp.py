@@ -312,7 +312,7 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
               "--out", str(out)])
     err = capsys.readouterr().err
     assert "2 runs: 2 to train, 0 to resume, 0 reused; 40 env steps to do" in err
-    assert "jaco: evaluating 2 of 2 results: 2 pairings x 2 episodes (0 cached)" in err
+    assert "jaco: evaluating 3 of 3 results: 3 pairings x 2 episodes (0 cached)" in err  # and the partner's own
     table = json.loads((out / "table.json").read_text())
     assert [(r["impl"], r["env_steps"]) for r in table["runs"]] == [("warp", 20), ("warp", 20)]
     assert all(read_config(tmp_path / "runs" / pathlib.Path(r["dir"]).name).env.impl == "warp" for r in table["runs"])
@@ -323,7 +323,7 @@ def test_the_protocol_trains_and_evaluates_on_warp(pair, tmp_path, capsys):
     from mjx_assist.evaluation.fingerprint import env_fingerprint
 
     keys = [json.loads(p.read_text())["key"]["env"] for p in (out / "evals").glob("*.json")]
-    assert len(keys) == 2 and set(keys) == {env_fingerprint(pair[1].env)} != {env_fingerprint(pair[0].env)}
+    assert len(keys) == 3 and set(keys) == {env_fingerprint(pair[1].env)} != {env_fingerprint(pair[0].env)}
     # eval.py on a Warp run trained with 2 envs plays 4 episodes at once, on an env sized for them
     from mjx_assist.evaluation.cli import evaluate
 

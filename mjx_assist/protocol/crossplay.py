@@ -60,6 +60,30 @@ def requests(pop: Population, num_episodes: int, eval_seed: int, matrix: str = "
     return out
 
 
+def partner_requests(pop: Population, num_episodes: int, eval_seed: int) -> list[Request]:
+    """One request per partner seed j: its caregiver with its own receiver, the pair it was trained as, on the
+    start states of episode_key(eval_seed, j). How well the population cooperates with itself: a partner that
+    does not feed with its own caregiver lowers every test column."""
+    run = pop.partners
+    out = []
+    for j in range(run.num_seeds):
+        key = {"kind": "pairing", "caregiver": checkpoint_id(run, j), "receiver": checkpoint_id(run, j),
+               "episodes": num_episodes, "eval_seed": eval_seed, "deterministic": True}
+        out.append(Request(key, [Pairing(run, j, run, j, episode_key(eval_seed, j))], _cell,
+                           about={"caregiver_run": str(run.dir), "receiver_run": str(run.dir)}))
+    return out
+
+
+def partner_summary(pop: Population, results: list[dict], matrix: dict) -> dict:
+    """Per partner seed (results in the order of `partner_requests`): its own pair's mean return and task
+    success, and the mean return of the matrix's caregivers (every seed of every method) with its receiver."""
+    cols = [k for k, (label, _) in enumerate(matrix["cols"]) if label == pop.partner_label]
+    means = np.asarray(matrix["mean"], np.float64)
+    return {"own": [float(np.mean(r["return"])) for r in results],
+            "own_task_success": [float(np.mean(r["task_success"])) for r in results],
+            "with_caregivers": [float(np.nanmean(means[:, k])) for k in cols]}
+
+
 def _cell(outs):
     (out,) = outs
     return {"return": out["return"], "task_success": out["task_success"]}

@@ -57,14 +57,15 @@ def run_protocol(spec: ProtocolSpec, base: TrainConfig, env_factory: Callable[[s
     _train_missing(plan, env, train_fn, log)
 
     cache = ResultCache(out, on_evaluated)
-    outputs, parts, steps = {}, {"matrices": {}, "audits": {}, "diversity": {}}, {}
+    outputs, parts, steps = {}, {"matrices": {}, "partners": {}, "audits": {}, "diversity": {}}, {}
     table = None
     for robot in spec.robots:
         t0 = time.perf_counter()
-        matrix, audit, diversity, files, trained = _evaluate_robot(spec, robot, plan, env(robot), cache,
-                                                                   figures_on, renderer, log)
+        matrix, partners, audit, diversity, files, trained = _evaluate_robot(spec, robot, plan, env(robot), cache,
+                                                                             figures_on, renderer, log)
         log(f"protocol: {robot}: evaluated in {time.perf_counter() - t0:.0f} s")
         parts["matrices"][robot], parts["audits"][robot], parts["diversity"][robot] = matrix, audit, diversity
+        parts["partners"][robot] = partners
         outputs.update(files)
         steps.update(trained)
         table = _write_tables(spec, plan, steps, parts, outputs)
@@ -89,6 +90,7 @@ def _evaluate_robot(spec, robot, plan, env, cache, figures_on, renderer, log):
     engine = Engine(env, spec.episodes, behaviour=behaviour, chunk_envs=spec.chunk_envs)
     E, seed = spec.episodes, spec.eval_seed
     groups = {"cross": crossplay.requests(pop, E, seed, spec.matrix),
+              "partners": crossplay.partner_requests(pop, E, seed),
               **{("audit", m): audit_lib.requests(run, spec.z_grid, E, seed) for m, run in latent.items()},
               **{("diversity", m): diversity_lib.requests(run, spec.z_corner, E, seed, name)
                  for m, run in latent.items()}}
@@ -99,6 +101,7 @@ def _evaluate_robot(spec, robot, plan, env, cache, figures_on, renderer, log):
         answers[g], k = results[k:k + len(reqs)], k + len(reqs)
 
     matrix = crossplay.assemble(pop, answers["cross"], E, seed, spec.matrix)
+    partners = crossplay.partner_summary(pop, answers["partners"], matrix)
     outputs[f"crossplay_{robot}.png"] = out / f"crossplay_{robot}.png"
     figures.crossplay_heatmap(matrix, outputs[f"crossplay_{robot}.png"])
     audit = {"runs": {m: audit_lib.assemble(run, answers["audit", m], spec.z_grid, E) for m, run in latent.items()}}
@@ -116,7 +119,7 @@ def _evaluate_robot(spec, robot, plan, env, cache, figures_on, renderer, log):
             figures.corner_figures(run, 0, styles, spec.eval_seed, robot, mp4, png, renderer=renderer)
             outputs[mp4.name], outputs[png.name] = mp4, png
             log(f"protocol: wrote {mp4} and {png}")
-    return matrix, audit, diversity, outputs, trained
+    return matrix, partners, audit, diversity, outputs, trained
 
 
 def _write_tables(spec, plan, steps, parts, outputs) -> dict:
@@ -131,6 +134,7 @@ def _write_tables(spec, plan, steps, parts, outputs) -> dict:
     table = report.build_table(matrices, spec.methods, partner, runs_info, spec.bootstrap_reps, spec.eval_seed)
     table["td3_actor"] = {"actor": spec.actor,
                           "average_polyak": spec.average_polyak if spec.actor == "average" else None}
+    table["partner_pairs"] = parts["partners"]
     table["z_audit"] = bool(spec.z_grid)
     table["diversity"] = {r: {m: {k: d[k] for k in ("behaviour", "diversity", "diversity_std", "within", "per_seed")}
                               for m, d in per.items()} for r, per in diversity.items()}

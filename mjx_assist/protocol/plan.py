@@ -199,5 +199,6 @@ def describe_evaluations(spec: ProtocolSpec) -> str:
     styles = (f", and per seed of each latent method a {spec.z_grid}^d z grid and the corner styles x "
               f"{spec.episodes} episodes" if spec.z_grid else " (no z audit nor diversity: --z-grid 0)")
     return (f"protocol: evaluations ({spec.matrix} matrix): {per_robot * len(spec.robots)} caregiver-receiver "
-            f"pairings x {spec.episodes} episodes{styles}, one evaluation program per robot; cached under "
+            f"pairings and {spec.partners * len(spec.robots)} partners' own pairs x {spec.episodes} episodes{styles}, "
+            "one evaluation program per robot; cached under "
             f"{spec.out / 'evals'}")

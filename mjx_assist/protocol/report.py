@@ -152,6 +152,7 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
         q = table["iqm"][m]
         lines.append(f"| {m} | {ci(q['train']['all_robots'])} | {ci(q['test']['all_robots'])} | "
                      + " | ".join(ci(q["test"][r]) for r in robots) + " |")
+    lines += _partner_lines(table.get("partner_pairs"), table["episodes_per_pairing"])
     if diversity:
         lines += ["", "## Diversity of the receiver across styles", ""]
         names = {d["behaviour"] for per in diversity.values() for d in per.values()}
@@ -185,6 +186,26 @@ def markdown(table: dict, diversity: dict | None, audit: dict | None) -> str:
         lines.append(f"| {run['role']} | {run['robot']} | {run['method']} | {run['impl']} | {run['seeds']} "
                      f"(base {run['seed']}) | {steps} | {run['dir']} |")
     return "\n".join(lines) + "\n"
+
+
+def _partner_lines(pairs: dict | None, episodes: int) -> list[str]:
+    """The partner population with itself: each partner seed's own pair, and what the table's caregivers
+    score with its receiver (a test column is only as high as its partners let it be)."""
+    if not pairs:
+        return []
+    lines = ["", "## The partner population", "",
+             (f"Each partner seed's caregiver with its own receiver, the pair it was trained as ({episodes} "
+              "deterministic episodes on that seed's start states), and the mean return of the table's "
+              "caregivers (every seed of every method) with its receiver."), "",
+             "| robot | partner seed | own pair: return | task success | the table's caregivers with its receiver |",
+             "|---|---|---|---|---|"]
+    for r, p in pairs.items():
+        for j, (own, ok, cg) in enumerate(zip(p["own"], p["own_task_success"], p["with_caregivers"])):
+            lines.append(f"| {r} | {j} | {own:.1f} | {ok:.2f} | {cg:.1f} |")
+        own, cg = mean_std(np.asarray(p["own"])), mean_std(np.asarray(p["with_caregivers"]))
+        lines.append(f"| {r} | all | {own['mean']:.1f} ± {_num(own['std'], 1)} | {np.mean(p['own_task_success']):.2f} "
+                     f"| {cg['mean']:.1f} ± {_num(cg['std'], 1)} |")
+    return lines
 
 
 def _actor_note(actor) -> list[str]:
