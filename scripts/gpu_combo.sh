@@ -552,16 +552,22 @@ if [ "${JOB:-}" = next16 ]; then
   touch $R/DONE
   exit 0
 fi
-# JOB=next17 (2026-12-25): does a training run repeat its seed on the GPU? next16's protocol run of TD3-LTD3 (the
-# config, seeds and kind of card of next13's ltd3w64fuse) parted from that run in epoch 1's losses at the 7th
-# digit, and ended elsewhere (seed 1: -31.6 against 76.6). studies/repeat_train trains one short run twice, each
-# in a fresh process without a compilation cache, per XLA_FLAGS setting (none; XLA's deterministic ops; no
-# autotuning, TD3-TD3 only), and compares the metrics and last policies exactly: TD3-TD3 and TD3-LTD3-adv of the
-# fast preset (5 epochs, 3 seeds) and PPO-LPPO-adv (2 epochs), each pair alone on the GPU (~12 min). Then what
-# the deterministic ops cost (bench_train, ~4 min), then part G on this card (faithful and iterations_3 at
-# 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5 carry warp-lang). ~23 min after the start.
+# JOB=next17 (2026-12-25): two questions next16 raised, side by side on the GPU (~14 min), then part G.
+# (1) Does a training run repeat its seed on the GPU? next16's protocol run of TD3-LTD3 (the config, seeds and
+# kind of card of next13's ltd3w64fuse) parted from that run in epoch 1's losses at the 7th digit and ended
+# elsewhere (seed 1: -31.6 against 76.6). studies/repeat_train trains one short run twice, each in a fresh
+# process without a compilation cache, per XLA_FLAGS setting (none; XLA's deterministic ops; no autotuning,
+# TD3-TD3 only) and compares the metrics and last policies exactly: TD3-TD3 and TD3-LTD3-adv of the fast preset
+# (5 epochs, 3 seeds) and PPO-LPPO-adv (2 epochs), one after the other at 0.3 of the GPU.
+# (2) Is the fast preset less reliable than the one before it? next16's five TD3-TD3 partners (the preset's)
+# gave the table's caregivers 25-63 a partner where the old preset's gave 71-99. gpu_td3_ab.sh's preset5 and
+# ratio8x5: five fresh seeds of TD3-TD3 at 2 M in each (base 2000), trained beside (1), then eval.py.
+# Then PPO-LPPO-adv and TD3-LTD3-adv timed without and with the deterministic ops, each alone (~4 min), then
+# part G on this card (faithful and iterations_3 at 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5
+# carry warp-lang). ~25 min after the start; a lease cut short loses part G first.
 if [ "${JOB:-}" = next17 ]; then
-  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+  ( ARMS="${AB_ARMS:-preset5 ratio8x5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.3
     T="python -m mjx_assist.studies.repeat_train --out $R/repeat_train.jsonl --xla-flags="
     D="--xla-flags=--xla_gpu_deterministic_ops=true"
     $T $D --xla-flags=--xla_gpu_autotune_level=0 -- --robot jaco --method td3-td3 --num-seeds 3 \
@@ -569,7 +575,9 @@ if [ "${JOB:-}" = next17 ]; then
     $T $D -- --robot jaco --method td3-ltd3-adv --num-seeds 3 --total-steps 40960 > $R/repeat_ltd3adv.log 2>&1
     log "repeat_train td3-ltd3-adv rc=$?"
     $T $D -- --robot jaco --method ppo-lppo-adv --num-seeds 3 --total-steps 102400 > $R/repeat_ppo.log 2>&1
-    log "repeat_train ppo-lppo-adv rc=$?"
+    log "repeat_train ppo-lppo-adv rc=$?" )
+  wait
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed ppo ltd3adv
     export XLA_FLAGS=--xla_gpu_deterministic_ops=true
     R=$R/det; mkdir -p $R; speed ppo ltd3adv )

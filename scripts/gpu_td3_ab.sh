@@ -95,6 +95,11 @@ declare -A FLAGS=(
   [wide64warpdet]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --impl warp --warp-deterministic"
   # wide64 with the networks computing in bfloat16 (mixed precision: parameters and losses stay float32)
   [wide64bfc]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --compute-dtype bfloat16"
+  # JOB=next17: five fresh seeds (base 2000) of TD3-TD3 at 2 M in the fast preset and in the one before it, side
+  # by side: in next16 the preset's five TD3-TD3 partners gave the table's caregivers 25-63 a partner where the
+  # old preset's gave 71-99; is the new preset less reliable, seed for seed?
+  [preset5]="--robot jaco --num-seeds 5 --seed 2000 --method td3-td3"
+  [ratio8x5]="--robot jaco --num-seeds 5 --seed 2000 --num-envs 1024 --steps-per-env 8 --batch-size 1024 --update-ratio 0.125 --no-fused-agents --method td3-td3"
   [ltd3]="$P --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   # TD3-LTD3 with the information step as strong beside the actor's as in the LTD3 reference code (there
   # both at 3e-4, every 4th and 2nd update: half; the preset's 3e-4 every 5th against 1e-3 every 2nd: 0.12):

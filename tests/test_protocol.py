@@ -711,7 +711,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
                          "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "wide64fuse2",
-                         "ltd3w64fuse2", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "ltd3w64fuse2", "preset5", "ratio8x5", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -727,6 +727,11 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
         assert (c.run.num_envs, c.run.steps_per_env, c.updates_per_epoch, c.td3.batch_size) == (4096, 2, 128, 4096)
         assert c.td3.fused_agents and m.td3.average_polyak == (0.0 if row == "preset" else 0.9984), row
         assert same_run(m, c) and m.run.full_checkpoint_every > m.num_epochs >= c.run.full_checkpoint_every, row
+    # next17's A/B: five seeds of base 2000 in the fast preset and in the one before (ratio8's run), all else equal
+    for five, three in (("preset5", "preset"), ("ratio8x5", "ratio8")):
+        f, t = cfgs[five], cfgs[three]
+        assert (f.run.num_seeds, f.run.seed) == (5, 2000)
+        assert dataclasses.replace(f, run=dataclasses.replace(f.run, num_seeds=3, seed=0, run_dir=t.run.run_dir)) == t
     # the arms below compare with the fast preset of 2026-12-21 to 2026-12-25, which ratio8 spells out
     b4k, preset = cfgs["b4k"], cfgs["ratio8"]  # the same draws per transition as the preset in 1/4 the steps
     assert (preset.run.num_envs, preset.run.steps_per_env, preset.updates_per_epoch) == (1024, 8, 1024)
@@ -837,8 +842,8 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
                      "ltd3adve8kfuse": [], "wide64fuse": [0], "ltd3w64fuse": [1], "ltd3advw64fuse": [2],
-                     "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "ltd3info": [],
-                     "ppowarp": []}
+                     "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "preset5": [],
+                     "ratio8x5": [], "ltd3info": [], "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     # that A/B's winner is the ratio8 arm, and neither of its arms is the protocol's run since the preset moved on
