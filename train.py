@@ -71,8 +71,7 @@ def parse(argv=None):
     td3.add_argument("--update-unroll", type=int, help="update-scan steps per loop iteration (fewer host round "
                      "trips on a GPU; the same updates to float rounding); default 1")
     td3.add_argument("--fused-agents", action=argparse.BooleanOptionalAction, help="both agents' updates as "
-                     "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding); "
-                     "on in the fast preset")
+                     "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding)")
     td3.add_argument("--stacked-critics", action=argparse.BooleanOptionalAction, help="the twin critics as one network "
                      "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")
     td3.add_argument("--predraw", action=argparse.BooleanOptionalAction, help="an epoch's random draws for its "

@@ -150,13 +150,13 @@ class TD3Config:
     average ← average_polyak · average + (1 − average_polyak) · online; 0: none. It never acts in training.
     With thousands of envs an episode spans tens of thousands of updates, so one snapshot of the online
     actor can be far from the policy whose returns the training curve shows (docs/results.md);
-    `eval.py --actor average` plays the average instead (0.9984: about 625 actor steps, 10 fast epochs)."""
+    `eval.py --actor average` plays the average instead (0.9998: about 5 000 actor steps, 10 fast epochs)."""
     embed_max: int = 100
     """LTD3: z is embedded by a linear layer and a ReLU to min(obs_dim, embed_max) units (reference code)."""
     info_every: int = 5
     """LTD3: gradient updates between information steps, counted in updates as the reference code counts
     them, not in env steps (the paper: every 5; the reference code: 4). At one update per transition (the
-    paper preset) the two coincide; the fast preset's 1/64 makes it one per 320 transitions."""
+    paper preset) the two coincide; the fast preset's 1/8 makes it one per 40 transitions."""
     info_lr: float = 3e-4
     """LTD3: Adam learning rate of the information step over the actor and the posterior together."""
     info_b1: float = 0.5
@@ -192,7 +192,7 @@ class TD3Config:
     to the wider observation and action widths (and an LTD3 receiver's latent, embedding and posterior given
     to the caregiver as zeros), which zero inputs and outputs keep at zero (agents/fused.py), so each update
     step runs one set of kernels instead of two, for a GPU where the updates wait on kernel launches
-    (docs/benchmarks.md). The same updates to float rounding (tests/test_td3.py). On in the fast preset."""
+    (docs/benchmarks.md). The same updates to float rounding (tests/test_td3.py)."""
     predraw: bool = False
     """An epoch's random draws for its updates made at once before the update scan, which then reads each
     update's slice: every update's batch slots and target smoothing noise, and (LTD3) the information batches
@@ -396,11 +396,13 @@ class TrainConfig:
             if name == "paper":  # Spinning Up: one env, 50 updates of batch 100 after every 50 steps
                 run_kw = {"num_envs": 1, "steps_per_env": 50, "log_every": 100, "checkpoint_every": 1000,
                           "stagger_starts": False, **run_kw}
-            else:  # 4 096 envs x 2 steps, 128 updates of batch 4 096 per epoch (each transition drawn ~64 times),
-                # both agents' updates in one program: on Jaco every TD3 row at or above the paper's, in 2.2x less
-                # wall time than the 1 024 x 8 preset before it (docs/results.md: fewer updates did not learn)
-                run_kw = {"num_envs": 4096, "steps_per_env": 2, **run_kw}
-                td3 = TD3Config(batch_size=4096, update_ratio=1 / 64, fused_agents=True)
+            else:  # thousands of envs: batches of 1024, one update per 8 transitions (each sampled ~128 times,
+                # Spinning Up's ~100); 1/128 did not learn Jaco in 2 M steps (docs/results.md, A/B of 2026-12-21).
+                # 4 096 envs x 2 steps with 128 fused updates of batch 4 096 (~64 draws) takes 2.2x less wall
+                # time, but 13 TD3-TD3 runs of it averaged 53 against this preset's 100+, and its partners
+                # lowered every test column of the protocol's table (docs/results.md, 2026-12-25)
+                run_kw = {"num_envs": 1024, "steps_per_env": 8, **run_kw}
+                td3 = TD3Config(batch_size=1024, update_ratio=1 / 8)
             # the policies at every checkpoint, the replay buffers (GBs at 5 seeds) at every tenth
             run_kw.setdefault("full_checkpoint_every", 10 * run_kw.get("checkpoint_every", RunConfig.checkpoint_every))
         if "td3" in overrides:

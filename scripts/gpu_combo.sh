@@ -559,14 +559,15 @@ fi
 # process without a compilation cache, per XLA_FLAGS setting (none; XLA's deterministic ops; no autotuning,
 # TD3-TD3 only) and compares the metrics and last policies exactly: TD3-TD3 and TD3-LTD3-adv of the fast preset
 # (5 epochs, 3 seeds) and PPO-LPPO-adv (2 epochs), one after the other at 0.3 of the GPU.
-# (2) Is the fast preset less reliable than the one before it? next16's five TD3-TD3 partners (the preset's)
-# gave the table's caregivers 25-63 a partner where the old preset's gave 71-99. gpu_td3_ab.sh's preset5 and
-# ratio8x5: five fresh seeds of TD3-TD3 at 2 M in each (base 2000), trained beside (1), then eval.py.
+# (2) Is wide64fuse's layout (the fast preset on 2026-12-25) less reliable than the fast preset? next16's five
+# TD3-TD3 partners in it gave the table's caregivers 25-63 a partner where the preset's gave 71-99.
+# gpu_td3_ab.sh's w64fuse5 and ratio8x5: five fresh seeds of TD3-TD3 at 2 M in each (base 2000), trained
+# beside (1), then eval.py.
 # Then PPO-LPPO-adv and TD3-LTD3-adv timed without and with the deterministic ops, each alone (~4 min), then
 # part G on this card (faithful and iterations_3 at 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5
 # carry warp-lang). ~25 min after the start; a lease cut short loses part G first.
 if [ "${JOB:-}" = next17 ]; then
-  ( ARMS="${AB_ARMS:-preset5 ratio8x5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
+  ( ARMS="${AB_ARMS:-w64fuse5 ratio8x5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
   ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.3
     T="python -m mjx_assist.studies.repeat_train --out $R/repeat_train.jsonl --xla-flags="
     D="--xla-flags=--xla_gpu_deterministic_ops=true"

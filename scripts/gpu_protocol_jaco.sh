@@ -26,9 +26,9 @@ fi
 # ROBOT: the robot whose protocol runs (default jaco; its partners are its own, trained by the same plan)
 ROBOT=${ROBOT:-jaco}
 : > /tmp/restored.txt
-# RESTORE: which committed policies to restore (a glob; default all). Since 2026-12-25 the committed TD3 runs are
-# of the fast preset before (docs/robustness.md): no protocol runs, and the old partners' would hold the new
-# partners' directory, so a job that trains the TD3 rows anew restores only the PPO ones (RESTORE="pol-jaco-ppo-*")
+# RESTORE: which committed policies to restore (a glob; default all: the fast preset's seven Jaco runs). A job
+# that trains the TD3 rows anew in another layout (next16: RESTORE="pol-jaco-ppo-*") restores only the PPO ones,
+# since the committed TD3 runs would hold the new runs' directories
 for t in /tmp/whl/runs/pol-*.tgz "$LIVE"/docs/bench/protocol/$ROBOT/policies/${RESTORE:-pol-*}.tgz; do
   [ -f "$t" ] && tar -xzf "$t" -C /tmp && log "restored $(basename $t)" && basename "$t" .tgz >> /tmp/restored.txt
 done

@@ -17,10 +17,10 @@ export PYTHONPATH=/tmp/site:/tmp/code PYTHONUNBUFFERED=1 MUJOCO_GL=egl
 R=/tmp/res; mkdir -p $R/ab
 log() { echo "$(date +%T) $*" >> $R/queue.log; }
 nvidia-smi > $R/nvidia-smi.txt 2>&1
-# P: the fast preset as it is (since 2026-12-25: 4 096 envs x 2 steps, 128 fused updates of batch 4 096 per
-# epoch, wide64fuse's settings). J: the fast preset as it was from 2026-12-21 to then (1 024 envs x 8 steps,
-# 1 024 unfused updates of batch 1 024 per epoch), spelled out, so that the arms below it train what they did
-# then (tests/test_protocol.py compares ratio8 with that A/B's stored config); an arm's own flags come after it.
+# P: the fast preset as it is (1 024 envs x 8 steps, 1 024 unfused updates of batch 1 024 per epoch; on
+# 2026-12-25 for a day it was wide64fuse's 4 096 x 2 with 128 fused updates of 4 096). J: the same spelled out,
+# so that the arms below it train what they did whatever the preset (tests/test_protocol.py compares ratio8
+# with the stored config of the A/B of 2026-12-21 that made it the preset); an arm's own flags come after it.
 P="--robot jaco --num-seeds 3"
 J="$P --num-envs 1024 --steps-per-env 8 --batch-size 1024 --update-ratio 0.125 --no-fused-agents"
 # The A/B of 2026-12-21 (docs/results.md) ran landed (then batch 1024, 1/128 updates per transition), ratio8
@@ -95,10 +95,10 @@ declare -A FLAGS=(
   [wide64warpdet]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --impl warp --warp-deterministic"
   # wide64 with the networks computing in bfloat16 (mixed precision: parameters and losses stay float32)
   [wide64bfc]="$J --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --compute-dtype bfloat16"
-  # JOB=next17: five fresh seeds (base 2000) of TD3-TD3 at 2 M in the fast preset and in the one before it, side
-  # by side: in next16 the preset's five TD3-TD3 partners gave the table's caregivers 25-63 a partner where the
-  # old preset's gave 71-99; is the new preset less reliable, seed for seed?
-  [preset5]="--robot jaco --num-seeds 5 --seed 2000 --method td3-td3"
+  # JOB=next17: five fresh seeds (base 2000) of TD3-TD3 at 2 M in wide64fuse's layout (the fast preset on
+  # 2026-12-25) and in the fast preset (ratio8's), side by side: in next16 that layout's five TD3-TD3 partners gave
+  # the table's caregivers 25-63 a partner where the preset's gave 71-99; is the layout less reliable, seed for seed?
+  [w64fuse5]="--robot jaco --num-seeds 5 --seed 2000 --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents"
   [ratio8x5]="--robot jaco --num-seeds 5 --seed 2000 --num-envs 1024 --steps-per-env 8 --batch-size 1024 --update-ratio 0.125 --no-fused-agents --method td3-td3"
   [ltd3]="$P --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   # TD3-LTD3 with the information step as strong beside the actor's as in the LTD3 reference code (there

@@ -693,10 +693,9 @@ def test_the_real_command_trains_evaluates_writes_and_resumes_on_the_feeding_env
 
 def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     """scripts/gpu_td3_ab.sh trains its preset, ltd3 and ltd3adv arms with train.py; the Jaco protocol
-    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and so the arms measured in the preset's
-    settings before it was theirs (wide64fuse, ltd3w64fuse, ltd3advw64fuse), and the other arms as none of its
-    runs. The arms over the preset of 2026-12-21 to 2026-12-25 (J) must still train what they did: its ratio8
-    arm is the stored config of the A/B of 2026-12-21 that made it the preset, which is no protocol run now."""
+    (gpu_protocol_jaco.sh: --seeds 3) must find them as its TD3 runs, and so the ratio8 arm (the preset spelled
+    out, J: the stored config of the A/B of 2026-12-21 that made it the preset), and the other arms as none of
+    its runs: wide64fuse, ltd3w64fuse and ltd3advw64fuse were the fast preset's settings on 2026-12-25 only."""
     import re
 
     from mjx_assist.protocol.plan import same_run, wanted_runs
@@ -711,7 +710,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
                          "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "wide64fuse2",
-                         "ltd3w64fuse2", "preset5", "ratio8x5", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
+                         "ltd3w64fuse2", "w64fuse5", "ratio8x5", "ltd3", "ltd3info", "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
                                    "--seeds", "3", "--partners", "5", "--run-root", str(tmp_path)])
@@ -720,19 +719,20 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     for name, flags in arms.items():
         cfgs[name] = cfg = train_cli.parse([*flags, "--run-dir", str(tmp_path / name)])[0]
         found[name] = [i for i, (_, w) in enumerate(wanted) if same_run(cfg, w)]
-    # the fast preset is wide64fuse's settings since 2026-12-25: its TD3 rows are the arms measured in them, bar
-    # the actor's average (which never acts) and how often the full state is saved
-    for row, arm in (("preset", "wide64fuse"), ("ltd3", "ltd3w64fuse"), ("ltd3adv", "ltd3advw64fuse")):
-        c, m = cfgs[row], cfgs[arm]
+    # the layout of 2026-12-25 (4 096 envs x 2 steps, 128 fused updates of batch 4 096): its three rows' arms,
+    # which are the protocol's runs of that day's preset (docs/bench/protocol/jaco_20261225), no longer its runs
+    for arm in ("wide64fuse", "ltd3w64fuse", "ltd3advw64fuse"):
+        c = cfgs[arm]
         assert (c.run.num_envs, c.run.steps_per_env, c.updates_per_epoch, c.td3.batch_size) == (4096, 2, 128, 4096)
-        assert c.td3.fused_agents and m.td3.average_polyak == (0.0 if row == "preset" else 0.9984), row
-        assert same_run(m, c) and m.run.full_checkpoint_every > m.num_epochs >= c.run.full_checkpoint_every, row
-    # next17's A/B: five seeds of base 2000 in the fast preset and in the one before (ratio8's run), all else equal
-    for five, three in (("preset5", "preset"), ("ratio8x5", "ratio8")):
+        assert c.td3.fused_agents, arm
+    # next17's A/B: five seeds of base 2000 in that layout and in the fast preset (ratio8's run), all else equal
+    for five, three in (("w64fuse5", "wide64fuse"), ("ratio8x5", "ratio8")):
         f, t = cfgs[five], cfgs[three]
         assert (f.run.num_seeds, f.run.seed) == (5, 2000)
-        assert dataclasses.replace(f, run=dataclasses.replace(f.run, num_seeds=3, seed=0, run_dir=t.run.run_dir)) == t
-    # the arms below compare with the fast preset of 2026-12-21 to 2026-12-25, which ratio8 spells out
+        same = dataclasses.replace(f.run, num_seeds=3, seed=0, run_dir=t.run.run_dir,
+                                   full_checkpoint_every=t.run.full_checkpoint_every)
+        assert dataclasses.replace(f, run=same) == t
+    # the arms below compare with the fast preset, which ratio8 spells out
     b4k, preset = cfgs["b4k"], cfgs["ratio8"]  # the same draws per transition as the preset in 1/4 the steps
     assert (preset.run.num_envs, preset.run.steps_per_env, preset.updates_per_epoch) == (1024, 8, 1024)
     assert not preset.td3.fused_agents
@@ -836,84 +836,81 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     warp = cfgs["ppowarp"]
     as_jax = dataclasses.replace(warp, env=dataclasses.replace(warp.env, impl="jax"))
     assert warp.env.impl == "warp" and same_run(as_jax, wanted_runs(ppo_spec, ppo_base)[0][1])
-    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [], "ratio128": [], "ratio16": [],
+    assert found == {"preset": [0], "ltd3": [1], "ltd3adv": [2], "ratio8": [0], "ratio128": [], "ratio16": [],
                      "tau05": [], "wide4k": [], "b4k": [], "wide": [], "wide64": [], "wide128": [], "wide64bf": [],
                      "wide64bfc": [], "wide64warp": [], "wide64warpdet": [], "wide64b8k": [], "wide64b16k": [],
                      "wide64b16kstack": [], "wide128tau": [], "wide64e8k": [], "wide64e8kfuse": [], "wide64e16k": [],
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
-                     "ltd3adve8kfuse": [], "wide64fuse": [0], "ltd3w64fuse": [1], "ltd3advw64fuse": [2],
-                     "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "preset5": [],
+                     "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3advw64fuse": [],
+                     "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "w64fuse5": [],
                      "ratio8x5": [], "ltd3info": [], "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
-    # that A/B's winner is the ratio8 arm, and neither of its arms is the protocol's run since the preset moved on
+    # that A/B's winner, the ratio8 arm, is the protocol's run again (the fast preset since 2026-12-25 evening)
     assert same_run(stored["ratio8"], cfgs["ratio8"]) and not same_run(stored["landed"], cfgs["ratio8"])
-    assert not same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])
+    assert same_run(stored["ratio8"], wanted[0][1]) and not same_run(stored["landed"], wanted[0][1])
 
 
 def test_a_td3_run_that_kept_its_actors_average_is_the_protocols_run(tmp_path):
     """The slow average of a TD3 actor never acts in training (tests/test_td3.py: the online actor comes out
     bit-identical), so a run that kept one is the protocol's run of its method, planned with the average it
-    kept, as the LTD3 arms of gpu_td3_ab.sh in the fast preset's settings are. A run without the average never
-    stands in for one wanted with it, and a run of the preset before 2026-12-25 (docs/bench/jaco_td3_avg_20261222,
-    JOB=avgab of gpu_combo.sh, then the protocol's rows) is no protocol run now: it is trained anew."""
+    kept: the runs of docs/bench/jaco_td3_avg_20261222 (JOB=avgab of gpu_combo.sh) are the Jaco protocol's
+    TD3-LTD3 and TD3-LTD3-adv rows. A run without the average never stands in for one wanted with it."""
     from mjx_assist.protocol.plan import plan_runs, same_run, wanted_runs
 
     _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-ltd3", "td3-ltd3-adv", "--seeds", "3",
                                   "--run-root", str(tmp_path / "runs")])
     wanted = dict((w.method, w) for _, w in wanted_runs(spec, base)[:2])
-    with_average = lambda cfg, a: dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, average_polyak=a))
-    kept = {m: with_average(w, 0.9984) for m, w in wanted.items()}
-    assert all(w.td3.average_polyak == 0 for w in wanted.values())
-    assert same_run(kept["td3-ltd3"], wanted["td3-ltd3"]) and same_run(kept["td3-ltd3-adv"], wanted["td3-ltd3-adv"])
-    assert not same_run(kept["td3-ltd3"], wanted["td3-ltd3-adv"])
-    assert not same_run(wanted["td3-ltd3"], with_average(wanted["td3-ltd3"], 0.9984))  # no average to play
-    assert not same_run(with_average(wanted["td3-ltd3"], 0.99), with_average(wanted["td3-ltd3"], 0.9984))
     bench = pathlib.Path(ROOT, "docs", "bench", "jaco_td3_avg_20261222")
-    old = {m: TrainConfig.from_json((bench / m / "config.json").read_text()) for m in wanted}
-    assert all(o.td3.average_polyak == 0.9998 and o.run.num_envs == 1024 for o in old.values())
-    assert not any(same_run(old[m], wanted[m]) for m in wanted)
-    # as a lease brings it back (its last policies, under its own name): the old preset's run is to train again
+    stored = {m: TrainConfig.from_json((bench / m / "config.json").read_text()) for m in wanted}
+    assert all(s.td3.average_polyak == 0.9998 and w.td3.average_polyak == 0
+               for s, w in zip(stored.values(), wanted.values()))
+    assert same_run(stored["td3-ltd3"], wanted["td3-ltd3"]) and same_run(stored["td3-ltd3-adv"], wanted["td3-ltd3-adv"])
+    assert not same_run(stored["td3-ltd3"], wanted["td3-ltd3-adv"])
+    with_average = lambda cfg, a: dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, average_polyak=a))
+    assert not same_run(wanted["td3-ltd3"], with_average(wanted["td3-ltd3"], 0.9998))  # no average to play
+    assert not same_run(with_average(stored["td3-ltd3"], 0.99), with_average(wanted["td3-ltd3"], 0.9998))
+    # as a lease brings it back (its last policies, under its own name), it is the protocol's done run and keeps
+    # its average; the run without one is still to train
     policies = pathlib.Path(ROOT, "docs", "bench", "protocol", "jaco", "policies")
     with tarfile.open(policies / "pol-jaco-td3-ltd3-avg-s0x3-2000000.tgz") as tar:
         tar.extractall(tmp_path, filter="data")
-    run = tmp_path / "runs" / "jaco-td3-ltd3-avg-s0x3-2000000"
     plan = {r.method: r for r in plan_runs(spec, base)}
-    assert plan["td3-ltd3"].status == "train" and plan["td3-ltd3"].dir.name == "jaco-td3-ltd3-s0x3-2000000"
-    # the same checkpoint under the current preset's config with an average: the protocol's done run, average kept
-    (run / "config.json").write_text(kept["td3-ltd3"].with_run(run_dir=str(run)).to_json())
-    plan = {r.method: r for r in plan_runs(spec, base)}
-    assert plan["td3-ltd3"].status == "done" and plan["td3-ltd3"].dir.name == run.name
-    assert plan["td3-ltd3"].cfg.td3.average_polyak == 0.9984
+    assert plan["td3-ltd3"].status == "done" and plan["td3-ltd3"].dir.name == "jaco-td3-ltd3-avg-s0x3-2000000"
+    assert plan["td3-ltd3"].cfg.td3.average_polyak == 0.9998
     assert plan["td3-ltd3-adv"].status == "train" and plan["td3-ltd3-adv"].cfg.td3.average_polyak == 0
 
 
-def test_the_committed_table_runs_of_the_fast_preset_are_the_protocols_runs(tmp_path):
-    """The Jaco table of 2026-12-25 (docs/bench/protocol/jaco_20261225, JOB=next16): its four TD3 runs, trained
-    by the protocol in the fast preset of that day and brought back as their last policies, with the PPO rows'
-    committed policies, are found done by the six-method command that made them (--actor average: the TD3
-    caregivers kept the average). A change to the preset, the plan or the run names that would retrain them
-    fails here."""
+def test_the_committed_tables_runs_are_the_protocols_runs_of_their_preset(tmp_path):
+    """The committed Jaco table of 2026-12-22 (docs/bench/protocol/jaco: its seven runs' last policies, the TD3
+    caregivers with their actors' averages) is found done by the six-method command that made it, in the fast
+    preset. The runs of 2026-12-25 (docs/bench/protocol/jaco_20261225, JOB=next16), trained in that day's
+    preset (4 096 envs x 2 steps, 128 fused updates) under the same names, are another preset's: the command
+    stops with a one-line error on them rather than tabulate or overwrite them. A change to the preset, the
+    plan or the run names that would retrain the first or take the second fails here."""
     from mjx_assist.protocol.plan import plan_runs
 
     bench = pathlib.Path(ROOT, "docs", "bench", "protocol")
-    archives = sorted((bench / "jaco_20261225" / "policies").glob("pol-*.tgz"))
-    archives += sorted((bench / "jaco" / "policies").glob("pol-jaco-ppo-*.tgz"))
-    assert len(archives) == 7
-    for archive in archives:
-        with tarfile.open(archive) as tar:
-            tar.extractall(tmp_path, filter="data")
     methods = ["ppo-ppo", "ppo-lppo", "ppo-lppo-adv", "td3-td3", "td3-ltd3", "td3-ltd3-adv"]
-    _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", *methods, "--seeds", "3", "--partners", "5",
-                                  "--actor", "average", "--run-root", str(tmp_path / "runs")])
-    plan = plan_runs(spec, base)
     names = ["jaco-ppo-ppo-s0x3-6000000", "jaco-ppo-lppo-s0x3-6000000", "jaco-ppo-lppo-adv-s0x3-6000000",
              "jaco-td3-td3-avg-s0x3-2000000", "jaco-td3-ltd3-avg-s0x3-2000000",
              "jaco-td3-ltd3-adv-avg-s0x3-6000000", "jaco-td3-td3-s1000x5-2000000"]
-    assert sorted(a.name[4:-4] for a in archives) == sorted(names)
-    assert [(r.status, r.dir.name) for r in plan] == [("done", n) for n in names]
-    td3 = {r.method: r.cfg for r in plan if r.method.startswith("td3")}
-    assert all(c.run.num_envs == 4096 and c.td3.fused_agents and c.td3.batch_size == 4096 for c in td3.values())
+    for day, archives in (("2026-12-22", sorted((bench / "jaco" / "policies").glob("pol-*.tgz"))),
+                          ("2026-12-25", sorted((bench / "jaco_20261225" / "policies").glob("pol-*.tgz"))
+                           + sorted((bench / "jaco" / "policies").glob("pol-jaco-ppo-*.tgz")))):
+        root = tmp_path / day
+        for archive in archives:
+            with tarfile.open(archive) as tar:
+                tar.extractall(root, filter="data")
+        assert sorted(a.name[4:-4] for a in archives) == sorted(names)
+        _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", *methods, "--seeds", "3", "--partners", "5",
+                                      "--actor", "average", "--run-root", str(root / "runs")])
+        if day == "2026-12-22":
+            assert [(r.status, r.dir.name) for r in plan_runs(spec, base)] == [("done", n) for n in names]
+        else:
+            with pytest.raises(ValueError, match="jaco-td3-td3-avg-s0x3-2000000 holds a different run"):
+                plan_runs(spec, base)
+
 
 
 def test_actor_average_trains_td3_runs_with_the_average_and_tabulates_it(tmp_path):

@@ -32,8 +32,8 @@ SMALL = TD3Config(hidden=(64, 64), posterior_hidden=(64, 64), batch_size=64, upd
 
 
 def probe_cfg(tmp_path, name="run", method="td3-td3", td3=SMALL, **run):
-    """A probe run of exactly `td3` (a TD3Config's every field: unfused unless it says so, where the fast preset
-    would fuse), on the fast preset's run settings but for `run`."""
+    """A probe run of exactly `td3` (a TD3Config's every field, not the fast preset's batch and ratio), on the
+    fast preset's run settings but for `run`."""
     run = {"num_envs": 16, "steps_per_env": 10, "num_seeds": 2, "total_steps": 16 * 10 * 30,
            "checkpoint_every": 10, **run}
     td3 = dataclasses.asdict(td3) if isinstance(td3, TD3Config) else td3
@@ -282,10 +282,10 @@ def test_td3_presets_follow_spinning_up_and_the_paper():
     assert paper.run.total_steps == 2_000_000 and not paper.run.stagger_starts
     assert TrainConfig.preset("paper", method="td3-ltd3-adv").run.total_steps == 6_000_000
     fast = TrainConfig.preset("fast", method="td3-ltd3")
-    assert (fast.run.num_envs, fast.run.steps_per_env, fast.steps_per_epoch) == (4096, 2, 8192)
-    assert fast.updates_per_epoch == 128 and fast.td3.batch_size == 4096 and fast.td3.fused_agents
-    # the rest is Spinning Up's (the targets' rate, noise, delay, learning rates), and the PPO presets fuse nothing
-    assert dataclasses.replace(fast.td3, batch_size=100, update_ratio=1.0, fused_agents=False) == TD3Config()
+    assert (fast.run.num_envs, fast.run.steps_per_env, fast.steps_per_epoch) == (1024, 8, 8192)
+    assert fast.updates_per_epoch == 1024 and fast.td3.batch_size == 1024 and not fast.td3.fused_agents
+    # the rest is Spinning Up's (the targets' rate, noise, delay, learning rates), and the PPO presets' too
+    assert dataclasses.replace(fast.td3, batch_size=100, update_ratio=1.0) == TD3Config()
     assert TrainConfig.preset("fast", method="ppo-lppo").td3 == TD3Config()
     assert TrainConfig.preset("fast", method="td3-td3", total_steps=10).run.total_steps == 10
     with pytest.raises(ValueError, match="td3.replay_size"):
@@ -298,14 +298,14 @@ def test_td3_overrides_merge_into_the_preset():
     # a TD3Config sets its non-default fields over the fast preset's batch and ratio, which stay
     fast = TrainConfig.preset("fast", method="td3-td3", td3=TD3Config(act_noise=0.2, pi_lr=3e-4))
     t = fast.td3
-    assert (t.batch_size, t.update_ratio, t.act_noise, t.pi_lr, t.fused_agents) == (4096, 1 / 64, 0.2, 3e-4, True)
-    assert fast.updates_per_epoch == 128
-    # a dict turns the preset's fused update off (to time or compare the two), the rest stays
-    unfused = TrainConfig.preset("fast", method="td3-td3", td3={"fused_agents": False})
-    assert unfused.td3 == dataclasses.replace(TrainConfig.preset("fast", method="td3-td3").td3, fused_agents=False)
+    assert (t.batch_size, t.update_ratio, t.act_noise, t.pi_lr, t.fused_agents) == (1024, 1 / 8, 0.2, 3e-4, False)
+    assert fast.updates_per_epoch == 1024
+    # a dict turns the fused update on (to time or compare the two), the rest stays
+    fused = TrainConfig.preset("fast", method="td3-td3", td3={"fused_agents": True})
+    assert fused.td3 == dataclasses.replace(TrainConfig.preset("fast", method="td3-td3").td3, fused_agents=True)
     # a dict sets exactly its keys, a default value too
     d = TrainConfig.preset("fast", method="td3-ltd3", td3={"batch_size": 100, "info_every": 4})
-    assert (d.td3.batch_size, d.td3.update_ratio, d.td3.info_every) == (100, 1 / 64, 4)
+    assert (d.td3.batch_size, d.td3.update_ratio, d.td3.info_every) == (100, 1 / 8, 4)
     # the paper preset is Spinning Up's TD3 as it stands: the defaults, overrides over them
     assert TrainConfig.preset("paper", method="td3-ltd3").td3 == TD3Config()
     assert TrainConfig.preset("paper", method="td3-td3", td3={"act_noise": 0.2}).td3 == TD3Config(act_noise=0.2)
@@ -829,14 +829,15 @@ def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
     assert (cfg.run.checkpoint_every, cfg.run.full_checkpoint_every) == (5, 50)
     # the A/B's faster-target arm: --polyak sets τ alone, the fast preset's batch and ratio stay
     t = cli.parse(["--method", "td3-td3", "--polyak", "0.95", "--update-ratio", "0.125"])[0].td3
-    assert (t.polyak, t.update_ratio, t.batch_size) == (0.95, 0.125, 4096)
-    # the preset's fused update, and --no-fused-agents over it
-    assert cli.parse(["--method", "td3-td3"])[0].td3.fused_agents
-    assert not cli.parse(["--method", "td3-td3", "--no-fused-agents"])[0].td3.fused_agents
+    assert (t.polyak, t.update_ratio, t.batch_size) == (0.95, 0.125, 1024)
+    # the preset's unfused update, --fused-agents over it and --no-fused-agents back
+    assert not cli.parse(["--method", "td3-td3"])[0].td3.fused_agents
+    assert cli.parse(["--method", "td3-td3", "--fused-agents"])[0].td3.fused_agents
+    assert not cli.parse(["--method", "td3-td3", "--fused-agents", "--no-fused-agents"])[0].td3.fused_agents
     # the learning rates and LTD3's information step; the information flags need an LTD3 receiver
     t = cli.parse(["--method", "td3-ltd3", "--pi-lr", "3e-4", "--q-lr", "3e-4", "--info-every", "4",
                    "--info-lr", "1e-3"])[0].td3
-    assert (t.pi_lr, t.q_lr, t.info_every, t.info_lr, t.batch_size) == (3e-4, 3e-4, 4, 1e-3, 4096)
+    assert (t.pi_lr, t.q_lr, t.info_every, t.info_lr, t.batch_size) == (3e-4, 3e-4, 4, 1e-3, 1024)
     capsys.readouterr()
     for argv, message in ((["--method", "td3-td3", "--info-lr", "1e-3"], "--info-lr applies to an LTD3 receiver"),
                           (["--method", "ppo-lppo", "--pi-lr", "1e-3"], "--pi-lr applies to the TD3 methods"),

@@ -48,8 +48,8 @@ def parse(argv=None):
                    help=f"most envs the evaluation program steps at once (default {CHUNK_ENVS})")
     p.add_argument("--actor", default="online", help="what the TD3 methods play: online (their actors, the paper's; "
                    "default) or average (the slow average of each actor's iterates: their runs keep one, ...-avg-...)")
-    p.add_argument("--average-polyak", type=float, default=0.9984,
-                   help="td3.average_polyak of the TD3 methods' runs under --actor average (default 0.9984: "
+    p.add_argument("--average-polyak", type=float, default=0.9998,
+                   help="td3.average_polyak of the TD3 methods' runs under --actor average (default 0.9998: "
                    "about the fast preset's last 10 epochs)")
     p.add_argument("--figures", action="store_true", help="also render stills and an MP4 of the corner styles")
     p.add_argument("--dry-run", action="store_true", help="print the plan and stop")

@@ -56,9 +56,9 @@ class ProtocolSpec:
     """What the TD3 methods' caregivers and receivers play: "online" (their actors, the paper's) or "average"
     (the slow average of each actor's iterates, td3.average_polyak: their runs then keep one, and are named
     ...-avg-...). The partners always play their online actors, as trained."""
-    average_polyak: float = 0.9984
+    average_polyak: float = 0.9998
     """td3.average_polyak of the TD3 methods' runs under actor="average" (an average over about 1/(1 − p)
-    actor steps: 625, a fast-preset run's last 10 epochs of 64 actor steps)."""
+    actor steps: 5 000, a fast-preset run's last 10 of 245 epochs of 512 actor steps)."""
 
     def __post_init__(self):
         for name, values, valid in (("robot", self.robots, ROBOTS), ("method", self.methods, METHODS),

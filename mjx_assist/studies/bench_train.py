@@ -144,7 +144,7 @@ def parse(argv=None):
                    help="TD3 methods: td3.stacked_critics (the twin critics as one network over stacked parameters)")
     p.add_argument("--fused-agents", action=argparse.BooleanOptionalAction,
                    help="TD3 methods: td3.fused_agents (both agents' updates as one program over zero-padded "
-                   "networks); default: the preset's (fused in the fast one)")
+                   "networks); default: the preset's (unfused)")
     p.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction,
                    help="TD3 methods: td3.gemm_bias_grads (bias gradients as matrix products instead of reductions)")
     p.add_argument("--predraw", action=argparse.BooleanOptionalAction,
