@@ -5,8 +5,10 @@
 # warp-lang's two parts are at hand. Runs that do not fit beside the wheels go to .runs/ instead: a later call
 # carries it (carry [".runs"]), and gpu_lease.sh adds them to the job's runs (before its protocol stage reads them).
 # When the checkout (its committed policies) grows so that even the wheels alone do not fit beside it, the largest
-# wheels go to .whl0/, which a staging call carries first (carry [".whl0"], command `cp -r .whl0 /tmp/whl0`);
-# gpu_lease.sh start adds them to the install.
+# wheels go to .whl0/, which a staging call carries first (carry [".whl0"], `mkdir -p /tmp/whl0 && cp .whl0/* /tmp/whl0/`);
+# where .whl0 does not fit beside the checkout either, its wheels are spread over .whl0, .whl0b, .whl0c, ...,
+# one staging call each (`mkdir -p /tmp/whl0 && cp .whl0b/* /tmp/whl0/`, as for .whl0); gpu_lease.sh start adds
+# them all.
 # BASE_COMMIT=<commit> also snapshots that commit's code into .whl/basecode, for a job that times it beside HEAD's.
 #   [BASE_COMMIT=<commit>] bash scripts/gpu_prepare.sh [POL_TGZ ...]
 set -euo pipefail
@@ -18,9 +20,9 @@ die() { echo "gpu_prepare.sh: $*" >&2; exit 1; }
 git diff --quiet HEAD -- mjx_assist assets pyproject.toml train.py eval.py \
   || die "the code has uncommitted changes: commit them first (the GPU gets HEAD's snapshot)"
 for t in "$@"; do [ -f "$t" ] || die "no such file: $t"; done
-for d in /.runs/ /.whl0/; do grep -qx "$d" .git/info/exclude 2>/dev/null || echo "$d" >> .git/info/exclude; done
-# wheels staged in .whl0 by an earlier preparation come back first, then are set aside again if need be
-if [ -d .whl0 ]; then mv .whl0/*.whl .whl/ 2>/dev/null || true; rm -rf .whl0; fi
+for d in /.runs/ /.whl0/ "/.whl0?/"; do grep -qxF "$d" .git/info/exclude 2>/dev/null || echo "$d" >> .git/info/exclude; done
+# wheels staged in .whl0* by an earlier preparation come back first, then are set aside again if need be
+for d in .whl0 .whl0?; do if [ -d "$d" ]; then mv "$d"/*.whl .whl/ 2>/dev/null || true; rm -rf "$d"; fi; done
 cp scripts/gpu_*.sh .whl/
 rm -rf .whl/warpcode && mkdir -p .whl/warpcode
 git archive HEAD mjx_assist assets pyproject.toml train.py eval.py | tar -x -C .whl/warpcode
@@ -55,9 +57,23 @@ echo "runs carried by call 1 (.whl/runs): $(ls .whl/runs 2>/dev/null | tr '\n' '
 echo "call 1 carries .whl: $((size / 1048576)) MiB, with the checkout $(( (size + tree) / 1048576 )) MiB"
 [ $((size + tree)) -lt "$limit" ] || die ".whl and the checkout are over 64 MiB: carry fewer runs"
 if [ -d .whl0 ]; then
-  s0=$(du -sb .whl0 | cut -f1)
-  echo "call 0 (before call 1) carries .whl0: $(ls .whl0 | tr '\n' ' ')($(( (s0 + tree) / 1048576 )) MiB with the checkout); command: cp -r .whl0 /tmp/whl0"
-  [ $((s0 + tree)) -lt "$limit" ] || die ".whl0 and the checkout are over 64 MiB"
+  # spread over staging dirs, largest wheel first, each under the limit beside the checkout
+  names=(.whl0 .whl0b .whl0c .whl0d)
+  mkdir -p .whl0.all && mv .whl0/*.whl .whl0.all/ && rm -rf .whl0
+  for w in $(ls -S .whl0.all/*.whl); do
+    placed=
+    for d in "${names[@]}"; do
+      used=$(du -sb "$d" 2>/dev/null | cut -f1); used=${used:-0}
+      if [ $((used + $(stat -c %s "$w") + tree)) -lt "$limit" ]; then mkdir -p "$d" && mv "$w" "$d/" && placed=1 && break; fi
+    done
+    [ -n "$placed" ] || die "$(basename "$w") and the checkout are over 64 MiB"
+  done
+  rmdir .whl0.all
+  for d in "${names[@]}"; do
+    [ -d "$d" ] || continue
+    s0=$(du -sb "$d" | cut -f1)
+    echo "a staging call before call 1 carries $d: $(ls "$d" | tr '\n' ' ')($(( (s0 + tree) / 1048576 )) MiB with the checkout); command: mkdir -p /tmp/whl0 && cp $d/* /tmp/whl0/"
+  done
 fi
 if [ -d .runs ]; then
   r=$(du -sb .runs | cut -f1)

@@ -884,10 +884,10 @@ def test_a_td3_run_that_kept_its_actors_average_is_the_protocols_run(tmp_path):
 def test_the_committed_tables_runs_are_the_protocols_runs_of_their_preset(tmp_path):
     """The committed Jaco table of 2026-12-22 (docs/bench/protocol/jaco: its seven runs' last policies, the TD3
     caregivers with their actors' averages) is found done by the six-method command that made it, in the fast
-    preset. The runs of 2026-12-25 (docs/bench/protocol/jaco_20261225, JOB=next16), trained in that day's
-    preset (4 096 envs x 2 steps, 128 fused updates) under the same names, are another preset's: the command
-    stops with a one-line error on them rather than tabulate or overwrite them. A change to the preset, the
-    plan or the run names that would retrain the first or take the second fails here."""
+    preset. The runs of 2026-12-25 (docs/bench/protocol/jaco_20261225/runs: their configs), trained in that
+    day's preset (4 096 envs x 2 steps, 128 fused updates) under the same names, are another preset's: the
+    command stops with a one-line error on them rather than tabulate or overwrite them. A change to the preset,
+    the plan or the run names that would retrain the first or take the second fails here."""
     from mjx_assist.protocol.plan import plan_runs
 
     bench = pathlib.Path(ROOT, "docs", "bench", "protocol")
@@ -895,21 +895,22 @@ def test_the_committed_tables_runs_are_the_protocols_runs_of_their_preset(tmp_pa
     names = ["jaco-ppo-ppo-s0x3-6000000", "jaco-ppo-lppo-s0x3-6000000", "jaco-ppo-lppo-adv-s0x3-6000000",
              "jaco-td3-td3-avg-s0x3-2000000", "jaco-td3-ltd3-avg-s0x3-2000000",
              "jaco-td3-ltd3-adv-avg-s0x3-6000000", "jaco-td3-td3-s1000x5-2000000"]
-    for day, archives in (("2026-12-22", sorted((bench / "jaco" / "policies").glob("pol-*.tgz"))),
-                          ("2026-12-25", sorted((bench / "jaco_20261225" / "policies").glob("pol-*.tgz"))
-                           + sorted((bench / "jaco" / "policies").glob("pol-jaco-ppo-*.tgz")))):
-        root = tmp_path / day
+    archives = sorted((bench / "jaco" / "policies").glob("pol-*.tgz"))
+    assert sorted(a.name[4:-4] for a in archives) == sorted(names)
+    for day in ("2026-12-22", "2026-12-25"):
+        root = tmp_path / day / "runs"
         for archive in archives:
             with tarfile.open(archive) as tar:
-                tar.extractall(root, filter="data")
-        assert sorted(a.name[4:-4] for a in archives) == sorted(names)
+                tar.extractall(root.parent, filter="data")
         _, spec, base, _ = cli.parse(["--robots", "jaco", "--methods", *methods, "--seeds", "3", "--partners", "5",
-                                      "--actor", "average", "--run-root", str(root / "runs")])
+                                      "--actor", "average", "--run-root", str(root)])
         if day == "2026-12-22":
             assert [(r.status, r.dir.name) for r in plan_runs(spec, base)] == [("done", n) for n in names]
-        else:
-            with pytest.raises(ValueError, match="jaco-td3-td3-avg-s0x3-2000000 holds a different run"):
-                plan_runs(spec, base)
+            continue
+        for name in names[3:]:  # the TD3 runs as that day left them: its configs over the checkpoints
+            shutil.copy(bench / "jaco_20261225" / "runs" / name / "config.json", root / name / "config.json")
+        with pytest.raises(ValueError, match="jaco-td3-td3-avg-s0x3-2000000 holds a different run"):
+            plan_runs(spec, base)
 
 
 
