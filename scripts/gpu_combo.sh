@@ -558,7 +558,7 @@ fi
 # elsewhere (seed 1: -31.6 against 76.6). studies/repeat_train trains one short run twice, each in a fresh
 # process without a compilation cache, per XLA_FLAGS setting (none; XLA's deterministic ops; no autotuning,
 # TD3-TD3 only) and compares the metrics and last policies exactly: TD3-TD3 and TD3-LTD3-adv of the fast preset
-# (5 epochs, 3 seeds) and PPO-LPPO-adv (2 epochs), one after the other at 0.3 of the GPU.
+# (5 epochs, 3 seeds) and PPO-LPPO-adv (2 epochs), the three side by side at 0.14 of the GPU each.
 # (2) Is wide64fuse's layout (the fast preset on 2026-12-25) less reliable than the fast preset? next16's five
 # TD3-TD3 partners in it gave the table's caregivers 25-63 a partner where the preset's gave 71-99.
 # gpu_td3_ab.sh's w64fuse5 and ratio8x5: five fresh seeds of TD3-TD3 at 2 M in each (base 2000), trained
@@ -567,16 +567,19 @@ fi
 # part G on this card (faithful and iterations_3 at 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5
 # carry warp-lang). ~25 min after the start; a lease cut short loses part G first.
 if [ "${JOB:-}" = next17 ]; then
-  ( ARMS="${AB_ARMS:-w64fuse5 ratio8x5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
-  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.3
-    T="python -m mjx_assist.studies.repeat_train --out $R/repeat_train.jsonl --xla-flags="
+  ( ARMS="${AB_ARMS:-w64fuse5 ratio8x5}" AB_MEM=0.45 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
+  # the three methods' pairs side by side (each pair's two runs one after the other): ~10 min, mostly compiles
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.14
+    T="python -m mjx_assist.studies.repeat_train --xla-flags="
     D="--xla-flags=--xla_gpu_deterministic_ops=true"
-    $T $D --xla-flags=--xla_gpu_autotune_level=0 -- --robot jaco --method td3-td3 --num-seeds 3 \
-      --total-steps 40960 > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?"
-    $T $D -- --robot jaco --method td3-ltd3-adv --num-seeds 3 --total-steps 40960 > $R/repeat_ltd3adv.log 2>&1
-    log "repeat_train td3-ltd3-adv rc=$?"
-    $T $D -- --robot jaco --method ppo-lppo-adv --num-seeds 3 --total-steps 102400 > $R/repeat_ppo.log 2>&1
-    log "repeat_train ppo-lppo-adv rc=$?" )
+    ( $T $D --xla-flags=--xla_gpu_autotune_level=0 --out $R/repeat_train_td3.jsonl -- --robot jaco \
+        --method td3-td3 --num-seeds 3 --total-steps 40960 > $R/repeat_td3.log 2>&1
+      log "repeat_train td3-td3 rc=$?" ) &
+    ( $T $D --out $R/repeat_train_ltd3adv.jsonl -- --robot jaco --method td3-ltd3-adv --num-seeds 3 \
+        --total-steps 40960 > $R/repeat_ltd3adv.log 2>&1; log "repeat_train td3-ltd3-adv rc=$?" ) &
+    ( $T $D --out $R/repeat_train_ppo.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
+        --total-steps 102400 > $R/repeat_ppo.log 2>&1; log "repeat_train ppo-lppo-adv rc=$?" ) &
+    wait )
   wait
   ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
     speed ppo ltd3adv
