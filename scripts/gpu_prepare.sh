@@ -63,7 +63,7 @@ if [ -d .whl0 ]; then
   for w in $(ls -S .whl0.all/*.whl); do
     placed=
     for d in "${names[@]}"; do
-      used=$(du -sb "$d" 2>/dev/null | cut -f1); used=${used:-0}
+      used=0; [ -d "$d" ] && used=$(du -sb "$d" | cut -f1)
       if [ $((used + $(stat -c %s "$w") + tree)) -lt "$limit" ]; then mkdir -p "$d" && mv "$w" "$d/" && placed=1 && break; fi
     done
     [ -n "$placed" ] || die "$(basename "$w") and the checkout are over 64 MiB"
