@@ -536,6 +536,17 @@ def _primitive_names(jaxpr) -> set[str]:
     return {e.primitive.name for e in _equations(jaxpr)}
 
 
+def _update_scan_trainer(tmp_path, name, method, **td3_fields):
+    """A probe trainer of 4 epochs with information steps every 3rd update and `td3_fields`, its first carry
+    and the one scan of its epoch's updates (a step per actor update)."""
+    td3 = dataclasses.replace(SMALL, info_every=3, **td3_fields)
+    cfg = probe_cfg(tmp_path, name, method=method, td3=td3, total_steps=16 * 10 * 4)
+    trainer = make_trainer(cfg, UnevenProbeEnv())
+    carry = trainer.init(0)
+    (loop,) = _scans(jax.make_jaxpr(trainer._epoch)(carry).jaxpr, cfg.updates_per_epoch // cfg.td3.policy_delay)
+    return cfg, trainer, carry, loop
+
+
 def _assert_same_training(run, other):
     """Two runs' (agents, metrics) equal to float rounding: every parameter, optimiser state and target, and
     every metric (LTD3's probe runs amplify rounding)."""
@@ -557,14 +568,9 @@ def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, 
     random-number generation."""
     runs = {}
     for predraw in (False, True):
-        td3 = dataclasses.replace(SMALL, predraw=predraw, fused_agents=fused, info_every=3)
-        cfg = probe_cfg(tmp_path, f"predraw{predraw}", method=method, td3=td3, total_steps=16 * 10 * 4)
-        trainer = make_trainer(cfg, UnevenProbeEnv())
-        carry = trainer.init(0)
-        period = cfg.td3.policy_delay
-        loops = list(_scans(jax.make_jaxpr(trainer._epoch)(carry).jaxpr, cfg.updates_per_epoch // period))
-        assert len(loops) == 1
-        body = loops[0].params["jaxpr"].jaxpr
+        _, trainer, carry, loop = _update_scan_trainer(tmp_path, f"predraw{predraw}", method, predraw=predraw,
+                                                       fused_agents=fused)
+        body = loop.params["jaxpr"].jaxpr
         random = {p for p in _primitive_names(body) if "random" in p or "threefry" in p}
         assert bool(random) != predraw, random
         carry, m = trainer.run(carry, 4)
@@ -588,11 +594,8 @@ def test_packed_information_branch_makes_the_same_updates_with_few_buffers(tmp_p
     branches returns at most 4 arrays (vector, count, loss, error) where it returned dozens."""
     runs = {}
     for packed in (False, True):
-        td3 = dataclasses.replace(SMALL, packed_info=packed, fused_agents=fused, info_every=3)
-        cfg = probe_cfg(tmp_path, f"packed{packed}", method=method, td3=td3, total_steps=16 * 10 * 4)
-        trainer = make_trainer(cfg, UnevenProbeEnv())
-        carry = trainer.init(0)
-        (loop,) = _scans(jax.make_jaxpr(trainer._epoch)(carry).jaxpr, cfg.updates_per_epoch // cfg.td3.policy_delay)
+        cfg, trainer, carry, loop = _update_scan_trainer(tmp_path, f"packed{packed}", method, packed_info=packed,
+                                                         fused_agents=fused)
         outputs = [len(e.outvars) for e in _equations(loop.params["jaxpr"].jaxpr) if e.primitive.name == "cond"]
         assert len(outputs) == cfg.td3.policy_delay  # one information branch per update of a scan step
         assert max(outputs) <= 4 if packed else min(outputs) >= 20, outputs
