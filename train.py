@@ -98,6 +98,9 @@ def parse(argv=None):
     p.add_argument("--keep-checkpoints", type=int,
                    help="newest checkpoints kept, the final one among them (also with --resume); default 3")
     p.add_argument("--devices", type=int, help="devices to shard the envs over (0: all visible); default 1")
+    p.add_argument("--deterministic-ops", action=argparse.BooleanOptionalAction,
+                   help="on a GPU, XLA's deterministic kernels, so that a seed repeats in another process (default; "
+                   "--no-deterministic-ops: the autotuner's fastest, and a seed does not repeat; also with --resume)")
     p.add_argument("--run-dir", help="default runs/<robot>-<method>-s<seed>")
     p.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest readable checkpoint")
     multi = p.add_argument_group("several hosts (jax.distributed.initialize)")
@@ -122,6 +125,8 @@ def parse(argv=None):
                 cfg = cfg.with_run(keep_checkpoints=args.keep_checkpoints)
             if args.full_checkpoint_every is not None:
                 cfg = cfg.with_run(full_checkpoint_every=args.full_checkpoint_every)
+            if args.deterministic_ops is not None:
+                cfg = cfg.with_run(deterministic_ops=args.deterministic_ops)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
                                    ("preset", args.preset, PRESETS), ("robot-angles", args.robot_angles, ROBOT_ANGLES),
@@ -132,7 +137,8 @@ def parse(argv=None):
                                  ("num_envs", args.num_envs), ("steps_per_env", args.steps_per_env),
                                  ("log_every", args.log_every), ("checkpoint_every", args.checkpoint_every),
                                  ("full_checkpoint_every", args.full_checkpoint_every), ("devices", args.devices),
-                                 ("keep_checkpoints", args.keep_checkpoints))
+                                 ("keep_checkpoints", args.keep_checkpoints),
+                                 ("deterministic_ops", args.deterministic_ops))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
         if args.starts is not None:

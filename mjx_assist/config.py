@@ -256,6 +256,11 @@ class RunConfig:
     (train.py --distributed) means every host's. num_envs must be a multiple of it."""
     run_dir: str = "runs/default"
     """Where checkpoints, config.json, metrics.csv and the learning-curve PNG go."""
+    deterministic_ops: bool = True
+    """On a GPU, compile the run's programs with XLA's deterministic ops, so that a seed repeats bit for bit in
+    another process on the same kind of card; without them the kernels XLA's autotuner keeps can differ
+    between processes (mjx_assist/training/compile_options.py). No effect on a CPU. False: the autotuner's
+    fastest kernels; two runs of a seed then part at float rounding and drift apart."""
 
 
 @dataclass(frozen=True)
@@ -436,7 +441,8 @@ class TrainConfig:
 
 # What a config written before a field existed meant (the defaults have changed since): such a run was
 # initialised, and started its envs, the old way.
-_BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0}, "run": {"stagger_starts": False}}
+_BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0},
+                 "run": {"stagger_starts": False, "deterministic_ops": False}}
 
 
 def _merge_td3(base: TD3Config, override) -> TD3Config:

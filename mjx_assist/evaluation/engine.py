@@ -29,6 +29,7 @@ from mjx_assist.agents.adversary import uniform_latents
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.envs import EPISODE_STEPS
 from mjx_assist.training import EPISODE_TERMS
+from mjx_assist.training.compile_options import compiler_options
 
 CHUNK_ENVS = 16_384  # the most envs one evaluation program steps at once, by default
 # steps per call of the program: progress reaches the host this often (every 12 min of a 1-chunk CPU run)
@@ -260,8 +261,10 @@ class Engine:
 
             return jax.lax.scan(body, carry, t0 + jnp.arange(seg))
 
-        # the carry is donated: a segment updates the batch's states in place, as one scan over the episode would
-        return jax.jit(start), jax.jit(segment, donate_argnums=3)
+        # the carry is donated: a segment updates the batch's states in place, as one scan over the episode would;
+        # on a GPU with XLA's deterministic ops, so that a table repeats in another process
+        opts = compiler_options(True)
+        return jax.jit(start, compiler_options=opts), jax.jit(segment, donate_argnums=3, compiler_options=opts)
 
 
 class _Groups:

@@ -102,8 +102,10 @@ def plan_runs(spec: ProtocolSpec, base: TrainConfig) -> list[PlannedRun]:
     return plan
 
 
-# run fields that do not change what a run computes: where it is, how it is sharded, how often it is saved
-_IGNORED = ("run_dir", "devices", "keep_checkpoints", "checkpoint_every", "full_checkpoint_every")
+# run fields that do not change what a run computes: where it is, how it is sharded, how often it is saved,
+# and whether its GPU kernels were the deterministic ones (which changes float rounding only, as sharding does)
+_IGNORED = ("run_dir", "devices", "keep_checkpoints", "checkpoint_every", "full_checkpoint_every",
+            "deterministic_ops")
 
 
 def same_run(stored: TrainConfig, wanted: TrainConfig) -> bool:

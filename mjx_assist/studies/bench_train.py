@@ -46,12 +46,12 @@ STARTS = ("staggered", "lockstep")
 
 
 def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1, td3=None,
-            env=None, warp_deterministic=False, warp_graph=""):
+            env=None, warp_deterministic=False, warp_graph="", deterministic_ops=True):
     """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
     `env`: another env than the robot's (the tests' probe task); `warp_deterministic`, `warp_graph`:
-    env.warp_deterministic and env.warp_graph for the Warp runs."""
+    env.warp_deterministic and env.warp_graph for the Warp runs; `deterministic_ops`: run.deterministic_ops."""
     cfg = timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts, impl, num_seeds, td3,
-                       warp_deterministic, warp_graph)
+                       warp_deterministic, warp_graph, deterministic_ops)
     trainer = make_trainer(cfg, env)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
@@ -60,9 +60,10 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
 
 
 def timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1,
-                 td3=None, warp_deterministic=False, warp_graph=""):
+                 td3=None, warp_deterministic=False, warp_graph="", deterministic_ops=True):
     """The TrainConfig that `prepare` times (its arguments)."""
-    run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds}
+    run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds,
+           "deterministic_ops": deterministic_ops}
     if num_envs:
         run["num_envs"] = num_envs
     if starts:
@@ -157,6 +158,8 @@ def parse(argv=None):
                    "(Warp's run-to-run deterministic kernels)")
     p.add_argument("--warp-graph", default="", choices=("", *WARP_GRAPHS), help="the Warp runs with env.warp_graph "
                    "(how MJX launches Warp's kernels); default MJX's choice")
+    p.add_argument("--deterministic-ops", action=argparse.BooleanOptionalAction, default=True,
+                   help="run.deterministic_ops: on a GPU, XLA's deterministic kernels (default, as train.py)")
     p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
@@ -190,7 +193,8 @@ def main(argv=None):
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
                                                   starts, impl, args.num_seeds, td3,
                                                   warp_deterministic=args.warp_deterministic,
-                                                  warp_graph=args.warp_graph)
+                                                  warp_graph=args.warp_graph,
+                                                  deterministic_ops=args.deterministic_ops)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None
@@ -214,6 +218,7 @@ def main(argv=None):
                                     "warp_deterministic": cfg.env.warp_deterministic,
                                     "warp_graph": cfg.env.warp_graph,
                                     "xla_flags": os.environ.get("XLA_FLAGS", ""),
+                                    "deterministic_ops": cfg.run.deterministic_ops,
                                     "matmul_precision": jax.config.jax_default_matmul_precision,
                                     "td3_matmul_precision": cfg.td3.matmul_precision
                                     if METHODS[method].off_policy else None,

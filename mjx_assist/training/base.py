@@ -8,6 +8,7 @@ needs, so that a run resumed from a checkpoint continues exactly as if it had no
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import jax
@@ -20,6 +21,7 @@ from mjx_assist.config import TrainConfig
 from mjx_assist.envs import env_for
 from mjx_assist.envs.wrappers import BatchedAutoReset
 from mjx_assist.training import sharding
+from mjx_assist.training.compile_options import compiler_options
 from mjx_assist.training.rollout import (
     AGENTS,
     EPISODE_TERMS,
@@ -62,24 +64,28 @@ class TrainerBase:
         self.rollout = make_rollout(self.wrapped, self._actors(), self.sample_latents, self.num_seeds,
                                     cfg.run.steps_per_env, self.terms, ends_per_step)
         self.mesh = sharding.make_mesh(cfg.run.devices)
-        self._reset = jax.jit(jax.vmap(self.env.reset))
-        self._env_keys_jit = jax.jit(self._env_keys)
+        # every program of the run, so that a seed repeats on a GPU (run.deterministic_ops)
+        self.compiler_options = compiler_options(cfg.run.deterministic_ops)
+        jit = functools.partial(jax.jit, compiler_options=self.compiler_options)
+        self._reset = jit(jax.vmap(self.env.reset))
+        self._env_keys_jit = jit(self._env_keys)
         # one epoch as its own jitted function: `_run` reads its metrics' shapes and then loops over it, and
-        # jit's trace cache serves the second use (two traces of the env's step cost 10-20 s on a CPU)
+        # jit's trace cache serves the second use (two traces of the env's step cost 10-20 s on a CPU); nested
+        # in `run`, it compiles with run's options
         self._epoch_jit = jax.jit(self._epoch)
         self._compiled = None
         if self.mesh is None:
             self.shardings = None
-            self._init_jit = jax.jit(self._init)
-            self.run = jax.jit(self._run, donate_argnums=0)
+            self._init_jit = jit(self._init)
+            self.run = jit(self._run, donate_argnums=0)
         else:
             n = self.mesh.devices.size
             if self.num_envs % n:
                 raise ValueError(f"run.num_envs ({self.num_envs}) must be a multiple of the {n} devices used")
             self.shardings = sharding.carry_shardings(self.mesh, jax.eval_shape(self._init, 0))
-            self._init_jit = jax.jit(self._init, out_shardings=self.shardings)
+            self._init_jit = jit(self._init, out_shardings=self.shardings)
             # metrics replicated: every process (of several hosts) can read them
-            self.run = jax.jit(self._run, donate_argnums=0,
+            self.run = jit(self._run, donate_argnums=0,
                                out_shardings=(self.shardings, sharding.replicated(self.mesh)))
 
     # ------------------------------------------------------------------------------- for the subclasses
