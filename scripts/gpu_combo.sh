@@ -35,8 +35,11 @@ R=/tmp/res; mkdir -p $R; log() { echo "$(date +%T) $*" >> $R/queue.log; }
 # the soaks beside the training run from their own snapshot of the code (warpcode, HEAD when prepared)
 # training speed alone on the GPU, 3 seeds each, from the current dir and PYTHONPATH: td3ppo (the fast preset's
 # TD3-TD3 and PPO-LPPO-adv, issue 23's same-card pair), b4k (TD3-TD3 with 4x the batch in 1/4 of the updates), ltd3adv
+# SPEED_EXTRA: more bench_train flags for every arm of speed() (--no-deterministic-ops: the programs timed before
+# 2026-12-25)
 speed() {
   local B="python -m mjx_assist.studies.bench_train --robot jaco --num-seeds 3 --repeats 2 --epochs 2 --out $R/bench_train.jsonl"
+  B="$B ${SPEED_EXTRA:-}"
   # the arms made before 2026-12-25 time what they timed then: O, the fast preset's TD3 layout of 2026-12-21 to
   # then (1 024 envs x 8 steps, 1 024 updates of batch 1 024), U its unfused updates (the fast preset fuses now)
   local O="--num-envs 1024 --steps-per-env 8 --batch-size 1024 --update-ratio 0.125" U="--no-fused-agents"
@@ -131,6 +134,10 @@ speed() {
       wide64b16kbfc) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 16384 \
         --update-ratio 0.00390625 --polyak 0.98 --compute-dtype bfloat16 > $R/bench_train_wide64b16kbfc.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv > $R/bench_train_ppo.log 2>&1 ;;
+      td3) $B --method td3-td3 > $R/bench_train_td3only.log 2>&1 ;;
+      # `wide` (4 096 x 2, 256 updates of batch 4 096: learned 3 of 3 seeds unfused) with fused updates
+      widefuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
+        --fused-agents > $R/bench_train_widefuse.log 2>&1 ;;
       # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
       ppowarp) $B --method ppo-lppo-adv --impl warp > $R/bench_train_ppowarp.log 2>&1 ;;
       ppowarpdet) $B --method ppo-lppo-adv --impl warp --warp-deterministic > $R/bench_train_ppowarpdet.log 2>&1 ;;
@@ -587,6 +594,52 @@ if [ "${JOB:-}" = next17 ]; then
     R=$R/det; mkdir -p $R; speed ppo ltd3adv )
   log "next17 part G"
   ( warp_studies_setup; G_VARIANTS=${G_VARIANTS:-faithful iterations_3} next10_G )
+  touch $R/DONE
+  exit 0
+fi
+# JOB=next18: what XLA's deterministic ops (run.deterministic_ops, the default since 2026-12-25) cost and whether
+# the compile option repeats a seed as next17's XLA_FLAGS did, one more TD3 layout, then part G (~25 min).
+# (1) studies/repeat_train on the defaults (no XLA_FLAGS; the option comes from the config) for TD3-TD3 and
+#     PPO-LPPO-adv, and TD3-TD3 with --no-deterministic-ops (which should part as next17's unflagged pair did),
+#     at 0.1 of the GPU each, beside (2)'s compiles into the cache (0.05 each) and (3);
+# (2) PPO-LPPO-adv, TD3-TD3, TD3-LTD3-adv of the fast preset and `widefuse` timed alone with the deterministic
+#     ops, then the first three without (in $R/nodet/; the programs of every figure before 2026-12-25);
+# (3) gpu_td3_ab.sh's widefuse5 (next17's five seeds, base 2000, in `wide`'s layout with fused updates) at 0.3
+#     of the GPU, then eval.py: between w64fuse5 and ratio8x5 in updates, is it as reliable as the preset?
+# (4) a short PPO-LPPO-adv run on MuJoCo Warp with the deterministic ops (the option reaches Warp's runs too),
+#     then part G (faithful and iterations_3 at 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5
+#     carry warp-lang). A lease cut short loses (4) first.
+if [ "${JOB:-}" = next18 ]; then
+  ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.3 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
+  # one copy of the code for every process of (1) and (2), made before they start
+  ( jax_studies_setup
+    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.1
+      T="python -m mjx_assist.studies.repeat_train --xla-flags="
+      ( $T --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
+          > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
+      ( $T --out $R/repeat_train_td3_nodet.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 \
+          --total-steps 40960 --no-deterministic-ops > $R/repeat_td3_nodet.log 2>&1
+        log "repeat_train td3-td3 nodet rc=$?" ) &
+      ( $T --out $R/repeat_train_ppo.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
+          --total-steps 102400 > $R/repeat_ppo.log 2>&1; log "repeat_train ppo-lppo-adv rc=$?" ) &
+      wait ) &
+    # both settings' compiles at once (their logs share /tmp/warm: only the cache is wanted from them)
+    ( WARM_MEM=0.05 speed_warm ppo td3 ltd3adv widefuse ) &
+    ( WARM_MEM=0.05 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 ltd3adv ) &
+    wait )
+  wait  # (3) too: the timing below runs alone
+  ( jax_studies_setup
+    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    speed ppo td3 ltd3adv widefuse
+    mkdir -p $R/nodet; R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 ltd3adv
+    log "next18 timing done" )
+  log "next18 part G"
+  ( warp_studies_setup
+    XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python train.py --robot jaco --method ppo-lppo-adv --impl warp \
+      --total-steps 102400 --run-dir /tmp/runs/warpdet > $R/train_warp_det.log 2>&1
+    log "train warp deterministic ops rc=$?"
+    G_VARIANTS=${G_VARIANTS:-faithful iterations_3} next10_G )
   touch $R/DONE
   exit 0
 fi
