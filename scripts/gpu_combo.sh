@@ -600,8 +600,9 @@ fi
 # JOB=next18: what XLA's deterministic ops (run.deterministic_ops, the default since 2026-12-25) cost and whether
 # the compile option repeats a seed as next17's XLA_FLAGS did, one more TD3 layout, then part G (~25 min).
 # (1) studies/repeat_train on the defaults (no XLA_FLAGS; the option comes from the config) for TD3-TD3 and
-#     PPO-LPPO-adv, and TD3-TD3 with --no-deterministic-ops (which should part as next17's unflagged pair did),
-#     at 0.1 of the GPU each, beside (2)'s compiles into the cache (0.05 each) and (3);
+#     PPO-LPPO-adv, TD3-TD3 with --no-deterministic-ops (which should part as next17's unflagged pair did), and
+#     that with XLA's persisted autotuning (a per-fusion cache the pair shares), at 0.08 of the GPU each, beside
+#     (2)'s compiles into the cache (0.05 each) and (3);
 # (2) PPO-LPPO-adv, TD3-TD3, TD3-LTD3-adv of the fast preset and `widefuse` timed alone with the deterministic
 #     ops, then the first three without (in $R/nodet/; the programs of every figure before 2026-12-25);
 # (3) gpu_td3_ab.sh's widefuse5 (next17's five seeds, base 2000, in `wide`'s layout with fused updates) at 0.3
@@ -613,7 +614,7 @@ if [ "${JOB:-}" = next18 ]; then
   ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.3 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
   # one copy of the code for every process of (1) and (2), made before they start
   ( jax_studies_setup
-    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.1
+    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.08
       T="python -m mjx_assist.studies.repeat_train --xla-flags="
       ( $T --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
           > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
@@ -622,6 +623,12 @@ if [ "${JOB:-}" = next18 ]; then
         log "repeat_train td3-td3 nodet rc=$?" ) &
       ( $T --out $R/repeat_train_ppo.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
           --total-steps 102400 > $R/repeat_ppo.log 2>&1; log "repeat_train ppo-lppo-adv rc=$?" ) &
+      # the other route XLA's docs name: the autotuner's fastest kernels, its results persisted by the first run
+      # of the pair and read by the second (does that repeat a seed on one machine, at no cost in speed?)
+      ( mkdir -p /tmp/atcache
+        python -m mjx_assist.studies.repeat_train --xla-flags=--xla_gpu_per_fusion_autotune_cache_dir=/tmp/atcache \
+          --out $R/repeat_train_td3_atcache.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
+          --no-deterministic-ops > $R/repeat_td3_atcache.log 2>&1; log "repeat_train td3-td3 atcache rc=$?" ) &
       wait ) &
     # both settings' compiles at once (their logs share /tmp/warm: only the cache is wanted from them)
     ( WARM_MEM=0.05 speed_warm ppo td3 ltd3adv widefuse ) &
