@@ -26,8 +26,8 @@ def options(jitted, *args) -> tuple:
 
 @pytest.fixture
 def on_gpu(monkeypatch):
-    """JAX's default backend reported as a GPU to compile_options (the programs still lower for the CPU)."""
-    monkeypatch.setattr(compile_options.jax, "default_backend", lambda: "gpu")
+    """JAX's default backend reported as a GPU to compile_options alone (the programs still lower for the CPU)."""
+    monkeypatch.setattr(compile_options, "_default_platform", lambda: "gpu")
 
 
 def probe_trainer(**run):

@@ -16,5 +16,9 @@ DETERMINISTIC = {"xla_gpu_deterministic_ops": True}
 
 def compiler_options(deterministic: bool, platform: str | None = None) -> dict | None:
     """jax.jit's `compiler_options` for a run's programs on `platform` (default: JAX's default backend)."""
-    platform = platform or jax.default_backend()
+    platform = platform or _default_platform()
     return dict(DETERMINISTIC) if deterministic and platform == "gpu" else None
+
+
+def _default_platform() -> str:
+    return jax.default_backend()
