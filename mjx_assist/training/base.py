@@ -86,7 +86,7 @@ class TrainerBase:
             self._init_jit = jit(self._init, out_shardings=self.shardings)
             # metrics replicated: every process (of several hosts) can read them
             self.run = jit(self._run, donate_argnums=0,
-                               out_shardings=(self.shardings, sharding.replicated(self.mesh)))
+                           out_shardings=(self.shardings, sharding.replicated(self.mesh)))
 
     # ------------------------------------------------------------------------------- for the subclasses
     def _actors(self) -> dict:

@@ -14,11 +14,10 @@ import jax
 DETERMINISTIC = {"xla_gpu_deterministic_ops": True}
 
 
-def compiler_options(deterministic: bool, platform: str | None = None) -> dict | None:
-    """jax.jit's `compiler_options` for a run's programs on `platform` (default: JAX's default backend)."""
-    platform = platform or _default_platform()
-    return dict(DETERMINISTIC) if deterministic and platform == "gpu" else None
+def compiler_options(deterministic: bool) -> dict | None:
+    """jax.jit's `compiler_options` for a run's programs on JAX's default backend."""
+    return dict(DETERMINISTIC) if deterministic and _default_platform() == "gpu" else None
 
 
-def _default_platform() -> str:
+def _default_platform() -> str:  # its own function: the tests report a GPU through it
     return jax.default_backend()
