@@ -28,8 +28,8 @@ STARTS = ("staggered", "lockstep")
 TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size",
              "pi_lr", "q_lr", "info_every", "info_lr", "matmul_precision",
              "compute_dtype", "update_unroll", "stacked_critics", "fused_agents", "gemm_bias_grads",
-             "predraw", "packed_info", "concurrent_updates")
-LTD3_FLAGS = ("info_every", "info_lr", "packed_info")
+             "predraw")
+LTD3_FLAGS = ("info_every", "info_lr")
 
 
 def parse(argv=None):
@@ -76,10 +76,6 @@ def parse(argv=None):
                      "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")
     td3.add_argument("--predraw", action=argparse.BooleanOptionalAction, help="an epoch's random draws for its "
                      "updates made at once before the update loop (no RNG kernels in it; the same draws)")
-    td3.add_argument("--packed-info", action=argparse.BooleanOptionalAction, help="LTD3: the information step's "
-                     "branch carries what it updates as one vector (fewer copies on a GPU?; the same updates)")
-    td3.add_argument("--concurrent-updates", action=argparse.BooleanOptionalAction, help="an epoch's updates read "
-                     "the buffers as the epoch found them, on a second GPU stream beside the rollout")
     td3.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction, help="bias gradients as matrix "
                      "products instead of reductions (faster on a GPU?; the same updates to float rounding)")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "

@@ -207,19 +207,6 @@ class TD3Config:
     updates, with no random-number kernels and no information-batch gathers inside the loop, for a GPU where
     the updates wait on kernel launches (docs/benchmarks.md). Costs the draws' memory: for 128 updates of
     4 096 with 3 seeds, under 60 MB per agent (Jaco), and about 80 MB per agent of information batches."""
-    concurrent_updates: bool = False
-    """An epoch's updates read the replay buffers as the epoch found them, and its own transitions join the
-    buffers after them (the next epoch's updates read them), so the updates need nothing of the rollout: on a
-    GPU they run on a second stream while the rollout runs on the first (compile_options.side_stream), filling
-    the GPU while each waits on its kernel launches (docs/benchmarks.md). The actors act as before; what changes
-    is that an update never samples its own epoch's transitions (of a buffer of up to replay_size), and that the
-    first updates come an epoch later. Their draws come from other keys, so a seed's run is not the sequential
-    one's. The update loop then has no branch on whether the buffers are ready (a GPU would hold the host there)."""
-    packed_info: bool = False
-    """LTD3: the information step's branch carries the parameters and Adam moments it updates as one float32
-    vector instead of as their 40-odd buffers, each of which the GPU copies at every update (docs/benchmarks.md:
-    44 copy kernels of a fused update's 116). The same updates (the values are only
-    concatenated and sliced: tests/test_td3.py); whether the slices back cost as much is the GPU's to say."""
     gemm_bias_grads: bool = False
     """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
     on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time
@@ -346,8 +333,6 @@ class TrainConfig:
                    f"{name} must be positive integers, got {hidden!r}")
         _check(not t.fused_agents or METHODS[self.method].off_policy,
                f"td3.fused_agents fuses the TD3 methods' updates; {self.method} has none")
-        _check(not t.concurrent_updates or METHODS[self.method].off_policy,
-               f"td3.concurrent_updates runs the TD3 methods' updates beside their rollout; {self.method} has none")
         if METHODS[self.method].off_policy:
             _check(self.steps_per_epoch <= t.replay_size,
                    f"an epoch's {self.steps_per_epoch} transitions exceed td3.replay_size ({t.replay_size})")
@@ -451,6 +436,8 @@ class TrainConfig:
         kw = {}
         for name, part in parts.items():
             values = {**_BEFORE_FIELD.get(name, {}), **d.get(name, {})}
+            for field, kept in _REMOVED.get(name, {}).items():
+                _check(values.pop(field, kept) == kept, f"{name}.{field} is no longer built (its runs cannot resume)")
             kw[name] = part(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
         return cls(method=d["method"], **kw)
 
@@ -459,6 +446,10 @@ class TrainConfig:
 # initialised, and started its envs, the old way.
 _BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0},
                  "run": {"stagger_starts": False, "deterministic_ops": False}}
+# Fields since removed, and the value at which a config that has one means what it means now (docs/benchmarks.md):
+# td3.concurrent_updates ran an epoch's updates on a second GPU stream, which XLA did not overlap with the rollout
+# (next19); td3.packed_info carried LTD3's information-step branch as one vector, no faster (next16)
+_REMOVED = {"td3": {"concurrent_updates": False, "packed_info": False}}
 
 
 def _merge_td3(base: TD3Config, override) -> TD3Config:

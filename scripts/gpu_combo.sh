@@ -119,11 +119,8 @@ speed() {
       ltd3advw64fusepre) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw \
         > $R/bench_train_ltd3advw64fusepre.log 2>&1 ;;
-      # JOB=next16: the fast preset's TD3-LTD3-adv and TD3-LTD3 with the information step's branch carrying one
-      # vector (td3.packed_info; without it the GPU copies 44 buffers per update: h100_next15_20261225)
-      ltd3advpack) $B --method td3-ltd3-adv --packed-info > $R/bench_train_ltd3advpack.log 2>&1 ;;
+      # (next16's ltd3advpack and ltd3pack arms timed td3.packed_info, dropped after them: docs/benchmarks.md)
       ltd3) $B --method td3-ltd3 > $R/bench_train_ltd3.log 2>&1 ;;
-      ltd3pack) $B --method td3-ltd3 --packed-info > $R/bench_train_ltd3pack.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
       wide64stack) $B $U --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --stacked-critics > $R/bench_train_wide64stack.log 2>&1 ;;
@@ -138,25 +135,13 @@ speed() {
       # `wide` (4 096 x 2, 256 updates of batch 4 096: learned 3 of 3 seeds unfused) with fused updates
       widefuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
         --fused-agents > $R/bench_train_widefuse.log 2>&1 ;;
-      # the updates on a second stream beside the rollout (td3.concurrent_updates): the fast preset's TD3-TD3, with
-      # XLA's latency-hiding scheduler too (which places an async pair's start early and its done late), widefuse,
-      # and TD3-LTD3-adv, whose information-step branch the host must read back at every update unless command
-      # buffers run branches on the GPU (+CONDITIONAL)
-      td3cc) $B --method td3-td3 --concurrent-updates > $R/bench_train_td3cc.log 2>&1 ;;
-      td3cclhs) XLA_FLAGS="--xla_gpu_enable_latency_hiding_scheduler=true" $B --method td3-td3 --concurrent-updates \
-        > $R/bench_train_td3cclhs.log 2>&1 ;;
-      widefusecc) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
-        --fused-agents --concurrent-updates > $R/bench_train_widefusecc.log 2>&1 ;;
-      ltd3advcc) $B --method td3-ltd3-adv --concurrent-updates > $R/bench_train_ltd3advcc.log 2>&1 ;;
-      ltd3advcccond) XLA_FLAGS="--xla_gpu_enable_command_buffer=+CONDITIONAL" $B --method td3-ltd3-adv \
-        --concurrent-updates > $R/bench_train_ltd3advcccond.log 2>&1 ;;
+      # (the td3cc, td3cclhs, widefusecc, ltd3advcc and ltd3advcccond arms of next18-19 timed td3.concurrent_updates,
+      # dropped after next19: docs/benchmarks.md)
       # TD3-LTD3-adv at 1 000 updates per epoch, a multiple of lcm(policy_delay, info_every): its information
-      # steps at fixed places, no branch (td3.branchless_info), against the branch, and beside the rollout
+      # steps at fixed places, no branch (td3.branchless_info), against the branch
       ltd3adv1000) $B --method td3-ltd3-adv --update-ratio 0.1220703125 > $R/bench_train_ltd3adv1000.log 2>&1 ;;
       ltd3adv1000br) $B --method td3-ltd3-adv --update-ratio 0.1220703125 --branch-info \
         > $R/bench_train_ltd3adv1000br.log 2>&1 ;;
-      ltd3adv1000cc) $B --method td3-ltd3-adv --update-ratio 0.1220703125 --concurrent-updates \
-        > $R/bench_train_ltd3adv1000cc.log 2>&1 ;;
       # PPO-LPPO-adv on MuJoCo Warp (warp-lang on PYTHONPATH), with Warp's default kernels and its deterministic ones
       ppowarp) $B --method ppo-lppo-adv --impl warp > $R/bench_train_ppowarp.log 2>&1 ;;
       ppowarpdet) $B --method ppo-lppo-adv --impl warp --warp-deterministic > $R/bench_train_ppowarpdet.log 2>&1 ;;
@@ -199,8 +184,6 @@ profiles() {
       wide64tf) $B $W --matmul-precision tensorfloat32 --profile $T/wide64tf > $R/bench_profile_wide64tf.log 2>&1 ;;
       wide64bf) $B $W --matmul-precision bf16 --profile $T/wide64bf > $R/bench_profile_wide64bf.log 2>&1 ;;
       ppo) $B --method ppo-lppo-adv --profile $T/ppo > $R/bench_profile_ppo.log 2>&1 ;;
-      # the fast preset's TD3-TD3 with its updates on a second stream (td3.concurrent_updates)
-      td3cc) $B --method td3-td3 --concurrent-updates --profile $T/td3cc > $R/bench_profile_td3cc.log 2>&1 ;;
       # mixed precision: the networks compute in bfloat16 (activations too), parameters and losses float32
       wide64bfc) $B $W --compute-dtype bfloat16 --profile $T/wide64bfc > $R/bench_profile_wide64bfc.log 2>&1 ;;
       # the update scan with its branch on the update count (td3.branchless_delay false; the default has none)
@@ -557,26 +540,35 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
-# JOB=next16 (2026-12-25: wide64fuse's layout is the fast preset now): issue 22's part G first (the Warp
-# iterations, next10_G, ~8 min; calls 2-5 carry warp-lang), then the Jaco protocol on all six methods in the new
-# preset: its TD3 rows and partners trained side by side (runs 3-6 of the plan: ~40 M env steps, ~15 min with
-# their compiles), keeping the TD3 actors' averages (TRAIN_EXTRA: the runs serve both tables), the PPO rows
-# from their committed policies and the old preset's TD3 ones left out (RESTORE), then the evaluation with the z
-# audit and diversity, online actors (~2.5 min), then (T_ARMS) the preset's TD3-LTD3-adv timed with and without
-# td3.packed_info beside PPO-LPPO-adv, compiled beside the training (~2 min; the training at 0.16 of the GPU a
-# run, the compiles at 0.07 each). ~30 min after the start: a lease cut short loses the timing first. G=0: no
-# part G (~22 min).
-if [ "${JOB:-}" = next16 ]; then
-  if [ "${G:-1}" = 1 ]; then log "next16 part G"; ( warp_studies_setup; next10_G ); fi
-  TA=${T_ARMS:-ppo ltd3adv ltd3advpack}
-  ( jax_studies_setup; export XLA_PYTHON_CLIENT_PREALLOCATE=false; WARM_MEM=${WARM_MEM:-0.07} speed_warm $TA ) &
-  log "next16: the protocol"
-  METHODS="ppo-ppo ppo-lppo ppo-lppo-adv td3-td3 td3-ltd3 td3-ltd3-adv" RUNS="3 4 5 6" RESTORE="pol-jaco-ppo-*" \
-    TRAIN_EXTRA="--actor average" TRAIN_MEM=${TRAIN_MEM:-0.16} BENCH=0 EVALPY=0 NO_DONE=1 bash /tmp/whl/gpu_protocol_jaco.sh
-  wait  # the compiles
-  log "next16: timing $TA"
-  ( jax_studies_setup; export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 speed $TA )
+# JOB=next20 (~21 min): what the reproducible settings cost on one card, and whether widefuse learns at five seeds.
+# next19 (one H200) found that XLA's persisted autotuning repeats a seed without the deterministic ops, and timed
+# them only across leases (PPO-LPPO-adv's epoch 55-64 % longer with them). At most 8 processes, memory under 0.85:
+# (A) the timed arms compiled into the cache, four at a time at 0.15 each, beside studies/repeat_train of TD3-TD3
+#     on the defaults (next19 lost it) at 0.12;
+# (B) each arm timed alone: PPO-LPPO-adv, TD3-TD3 (fast preset) and widefuse with the deterministic ops (the
+#     default), without them (nodet/), and without them under --xla_gpu_autotune_level=0 (at0/: next17 found it
+#     repeats TD3-TD3 too; what does it cost?);
+# (C) widefuse5 (widefuse's layout, 5 seeds, base 2000: between w64fuse5 and ratio8x5 in updates) trained alone,
+#     then eval.py. A lease cut short loses (C) first.
+if [ "${JOB:-}" = next20 ]; then
+  ( jax_studies_setup
+    ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 python -m mjx_assist.studies.repeat_train --xla-flags= \
+        --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
+        > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
+    WARM_MEM=0.15 speed_warm ppo td3 widefuse
+    WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse
+    XLA_FLAGS=--xla_gpu_autotune_level=0 WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse
+    wait )
+  ( jax_studies_setup
+    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
+    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    speed ppo td3 widefuse
+    mkdir -p $R/nodet $R/at0
+    ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 widefuse )
+    ( R=$R/at0 XLA_FLAGS=--xla_gpu_autotune_level=0 SPEED_EXTRA=--no-deterministic-ops speed ppo td3 widefuse )
+    log "next20 timing done" )
+  log "next20 training widefuse5"
+  ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
   touch $R/DONE
   exit 0
 fi
@@ -615,114 +607,6 @@ if [ "${JOB:-}" = next17 ]; then
     R=$R/det; mkdir -p $R; speed ppo ltd3adv )
   log "next17 part G"
   ( warp_studies_setup; G_VARIANTS=${G_VARIANTS:-faithful iterations_3} next10_G )
-  touch $R/DONE
-  exit 0
-fi
-# JOB=next19 (~22 min on an H100): next18 found XLA 0.11 aborting the compile of td3.concurrent_updates (since
-# then compile_options.side_stream marks only the one call, not every op inside it) and the deterministic ops
-# costing about a third of PPO's throughput (cross-lease). No more than 8 processes on the card at once and their
-# memory fractions under 0.85 (next18's 20 processes at a twentieth each left some without a CUDA device):
-# (A) studies/stream_probe alone: do two loops of one program overlap on two streams, and which of the update
-#     loop's features (a branch per step, an int32 size read through max) does XLA compile on the side stream?
-# (B) studies/repeat_train for TD3-TD3 on the defaults (next18 lost it) and for TD3-TD3 and PPO-LPPO-adv without
-#     the deterministic ops but with XLA's persisted autotuning (the first run writes it, the second reads it: a
-#     seed that repeats on one machine at the fast kernels' speed?), beside the first speed arms' compiles;
-# (C) the other speed arms' compiles, the ones without the deterministic ops among them;
-# (D) each arm timed alone: PPO-LPPO-adv, TD3-TD3 and widefuse with and without concurrent updates, PPO-LPPO-adv
-#     and TD3-TD3 without the deterministic ops (their cost on one card), TD3-LTD3-adv at 1 000 updates with and
-#     without concurrent updates;
-# (E) widefusecc5 (widefuse5's five seeds with concurrent updates) trained alone and evaluated, if widefusecc
-#     timed in (D); else widefuse5.
-if [ "${JOB:-}" = next19 ]; then
-  ( jax_studies_setup; XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python -m mjx_assist.studies.stream_probe \
-      --out $R/stream_probe.jsonl > $R/stream_probe.log 2>&1; log "stream_probe rc=$?" )
-  ( jax_studies_setup
-    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.12
-      T="python -m mjx_assist.studies.repeat_train"
-      ( $T --xla-flags= --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 \
-          --total-steps 40960 > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
-      ( mkdir -p /tmp/atcache_td3; $T --xla-flags=--xla_gpu_per_fusion_autotune_cache_dir=/tmp/atcache_td3 \
-          --out $R/repeat_train_td3_atcache.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
-          --no-deterministic-ops > $R/repeat_td3_atcache.log 2>&1; log "repeat_train td3-td3 atcache rc=$?" ) &
-      ( mkdir -p /tmp/atcache_ppo; $T --xla-flags=--xla_gpu_per_fusion_autotune_cache_dir=/tmp/atcache_ppo \
-          --out $R/repeat_train_ppo_atcache.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
-          --total-steps 102400 --no-deterministic-ops > $R/repeat_ppo_atcache.log 2>&1
-        log "repeat_train ppo-lppo-adv atcache rc=$?" ) &
-      wait ) &
-    ( WARM_MEM=0.12 speed_warm ppo td3 td3cc widefusecc ) &
-    wait
-    WARM_MEM=0.15 speed_warm widefuse ltd3adv1000 ltd3adv1000cc
-    WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 )
-  ( jax_studies_setup
-    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    speed ppo td3 td3cc widefuse widefusecc
-    mkdir -p $R/nodet; ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 )
-    speed ltd3adv1000 ltd3adv1000cc
-    log "next19 timing done" )
-  arm=widefuse5; grep -q "bench_train widefusecc rc=0" $R/queue.log && arm=widefusecc5
-  log "next19 training $arm"
-  ARMS="${AB_ARMS:-$arm}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
-  touch $R/DONE
-  exit 0
-fi
-# JOB=next18: what XLA's deterministic ops (run.deterministic_ops, the default since 2026-12-25) cost and whether
-# the compile option repeats a seed as next17's XLA_FLAGS did, one more TD3 layout, then part G (~25 min).
-# (1) studies/repeat_train on the defaults (no XLA_FLAGS; the option comes from the config) for TD3-TD3 and
-#     PPO-LPPO-adv, TD3-TD3 with --no-deterministic-ops (which should part as next17's unflagged pair did), and
-#     that with XLA's persisted autotuning (a per-fusion cache the pair shares), at 0.08 of the GPU each, beside
-#     (2)'s compiles into the cache (0.05 each) and (3);
-# (2) PPO-LPPO-adv, TD3-TD3, TD3-LTD3-adv of the fast preset and `widefuse` timed alone with the deterministic
-#     ops, each TD3 arm also with its updates on a second stream beside the rollout (td3.concurrent_updates; the
-#     `cc` arms), TD3-LTD3-adv at 1 000 updates with and without its information step's branch, then a
-#     profile of td3cc, then the first three arms without the deterministic ops (in $R/nodet/;
-#     the programs of every figure before 2026-12-25);
-# (3) gpu_td3_ab.sh's widefuse5 (next17's five seeds, base 2000, in `wide`'s layout with fused updates) at 0.3
-#     of the GPU, then eval.py: between w64fuse5 and ratio8x5 in updates, is it as reliable as the preset?
-# (4) a short PPO-LPPO-adv run on MuJoCo Warp with the deterministic ops (the option reaches Warp's runs too),
-#     then part G (faithful and iterations_3 at 32 768 and 65 536 envs, a process each, ~5 min; calls 2-5
-#     carry warp-lang). A lease cut short loses (4) first.
-if [ "${JOB:-}" = next18 ]; then
-  # NO_AB=1 leaves (3) out, NO_G=1 (4): a lease with less device time
-  [ -n "${NO_AB:-}" ] || ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.3 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) &
-  # one copy of the code for every process of (1) and (2), made before they start
-  ( jax_studies_setup
-    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.08
-      T="python -m mjx_assist.studies.repeat_train --xla-flags="
-      ( $T --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
-          > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
-      ( $T --out $R/repeat_train_td3_nodet.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 \
-          --total-steps 40960 --no-deterministic-ops > $R/repeat_td3_nodet.log 2>&1
-        log "repeat_train td3-td3 nodet rc=$?" ) &
-      ( $T --out $R/repeat_train_ppo.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
-          --total-steps 102400 > $R/repeat_ppo.log 2>&1; log "repeat_train ppo-lppo-adv rc=$?" ) &
-      # the other route XLA's docs name: the autotuner's fastest kernels, its results persisted by the first run
-      # of the pair and read by the second (does that repeat a seed on one machine, at no cost in speed?)
-      ( mkdir -p /tmp/atcache
-        python -m mjx_assist.studies.repeat_train --xla-flags=--xla_gpu_per_fusion_autotune_cache_dir=/tmp/atcache \
-          --out $R/repeat_train_td3_atcache.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
-          --no-deterministic-ops > $R/repeat_td3_atcache.log 2>&1; log "repeat_train td3-td3 atcache rc=$?" ) &
-      wait ) &
-    # both settings' compiles at once (their logs share /tmp/warm: only the cache is wanted from them)
-    ( WARM_MEM=0.05 speed_warm ppo td3 ltd3adv widefuse td3cc td3cclhs widefusecc ltd3advcc ltd3advcccond \
-        ltd3adv1000 ltd3adv1000br ltd3adv1000cc ) &
-    ( WARM_MEM=0.05 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 ltd3adv ) &
-    wait )
-  wait  # (3) too: the timing below runs alone
-  ( jax_studies_setup
-    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    speed ppo td3 td3cc widefusecc widefuse ltd3adv ltd3advcc ltd3adv1000 ltd3adv1000br ltd3adv1000cc \
-      ltd3advcccond td3cclhs
-    # where a concurrent epoch's time goes: do the two streams' kernels overlap?
-    TRACE=/tmp/trace profiles td3cc
-    mkdir -p $R/nodet; R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 ltd3adv
-    log "next18 timing done" )
-  [ -n "${NO_G:-}" ] || { log "next18 part G"; ( warp_studies_setup
-    XLA_PYTHON_CLIENT_MEM_FRACTION=0.5 python train.py --robot jaco --method ppo-lppo-adv --impl warp \
-      --total-steps 102400 --run-dir /tmp/runs/warpdet > $R/train_warp_det.log 2>&1
-    log "train warp deterministic ops rc=$?"
-    G_VARIANTS=${G_VARIANTS:-faithful iterations_3} next10_G ); }
   touch $R/DONE
   exit 0
 fi

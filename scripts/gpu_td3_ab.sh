@@ -103,9 +103,6 @@ declare -A FLAGS=(
   # JOB=next18: the same five seeds in `wide`'s layout with fused updates (4 096 x 2, 256 of batch 4 096: twice
   # w64fuse5's updates), the layout that learned 3 of 3 seeds unfused in 1.5x PPO's wall time
   [widefuse5]="--robot jaco --num-seeds 5 --seed 2000 --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 --fused-agents"
-  # widefuse5 with its updates beside the rollout (td3.concurrent_updates: they read the buffers as the epoch
-  # found them, on a second GPU stream): does the one-epoch lag learn as the sequential loop does?
-  [widefusecc5]="--robot jaco --num-seeds 5 --seed 2000 --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 --fused-agents --concurrent-updates"
   [ltd3]="$P --method td3-ltd3"                               # the paper's TD3-LTD3 row at 2 M
   # TD3-LTD3 with the information step as strong beside the actor's as in the LTD3 reference code (there
   # both at 3e-4, every 4th and 2nd update: half; the preset's 3e-4 every 5th against 1e-3 every 2nd: 0.12):

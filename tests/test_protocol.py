@@ -710,7 +710,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                          "wide64b16kstack", "wide128tau", "wide64e8k", "wide64e8kfuse", "wide64e16k",
                          "wide64e16kfuse", "ltd3e16kfuse", "ltd3adve16kfuse", "ltd3e8kfuse", "ltd3adve8kfuse",
                          "wide64fuse", "ltd3w64fuse", "ltd3advw64fuse", "wide96fuse", "wide80fuse", "wide64fuse2",
-                         "ltd3w64fuse2", "w64fuse5", "ratio8x5", "widefuse5", "widefusecc5", "ltd3", "ltd3info",
+                         "ltd3w64fuse2", "w64fuse5", "ratio8x5", "widefuse5", "ltd3", "ltd3info",
                          "ltd3adv", "ppowarp"}
     train_cli = script("train")
     _, pspec, base, _ = cli.parse(["--robots", "jaco", "--methods", "td3-td3", "td3-ltd3", "td3-ltd3-adv",
@@ -738,10 +738,6 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
     assert (f.run.num_seeds, f.run.seed, f.td3.fused_agents, t.td3.fused_agents) == (5, 2000, True, False)
     same = dataclasses.replace(f.run, num_seeds=3, seed=0, run_dir=t.run.run_dir)
     assert dataclasses.replace(f, run=same, td3=dataclasses.replace(f.td3, fused_agents=False)) == t
-    # next19's: widefuse5 with the updates beside the rollout, nothing else changed
-    cc = cfgs["widefusecc5"]
-    assert cc.td3.concurrent_updates and not f.td3.concurrent_updates
-    assert dataclasses.replace(cc, run=f.run, td3=dataclasses.replace(cc.td3, concurrent_updates=False)) == f
     # the arms below compare with the fast preset, which ratio8 spells out
     b4k, preset = cfgs["b4k"], cfgs["ratio8"]  # the same draws per transition as the preset in 1/4 the steps
     assert (preset.run.num_envs, preset.run.steps_per_env, preset.updates_per_epoch) == (1024, 8, 1024)
@@ -853,7 +849,7 @@ def test_the_td3_ab_arms_are_the_protocols_td3_runs(tmp_path):
                      "wide64e16kfuse": [], "ltd3e16kfuse": [], "ltd3adve16kfuse": [], "ltd3e8kfuse": [],
                      "ltd3adve8kfuse": [], "wide64fuse": [], "ltd3w64fuse": [], "ltd3advw64fuse": [],
                      "wide96fuse": [], "wide80fuse": [], "wide64fuse2": [], "ltd3w64fuse2": [], "w64fuse5": [],
-                     "widefuse5": [], "widefusecc5": [], "ratio8x5": [], "ltd3info": [], "ppowarp": []}
+                     "widefuse5": [], "ratio8x5": [], "ltd3info": [], "ppowarp": []}
     ab = pathlib.Path(ROOT, "docs", "bench", "td3_ab_jaco_20261221")
     stored = {arm: TrainConfig.from_json((ab / arm / "config.json").read_text()) for arm in ("ratio8", "landed")}
     # that A/B's winner, the ratio8 arm, is the protocol's run again (the fast preset since 2026-12-25 evening)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 import os
 import pathlib
 
@@ -585,31 +586,6 @@ def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, 
     assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.predraw
 
 
-@pytest.mark.parametrize("method,fused", [("td3-ltd3", False), ("td3-ltd3-adv", True)])
-def test_packed_information_branch_makes_the_same_updates_with_few_buffers(tmp_path, method, fused):
-    """td3.packed_info: the information step's branch carries the actor's and posterior's parameters and their
-    Adam state as one float32 vector (and the step count) where it carried each of them; trained with and
-    without it, both agents end with the same parameters, optimiser states, targets and metrics after 4 epochs
-    (information steps every 3rd update, so at other places in each epoch), and each of the update scan's
-    branches returns at most 4 arrays (vector, count, loss, error) where it returned dozens."""
-    runs = {}
-    for packed in (False, True):
-        cfg, trainer, carry, loop = _update_scan_trainer(tmp_path, f"packed{packed}", method, packed_info=packed,
-                                                         fused_agents=fused)
-        outputs = [len(e.outvars) for e in _equations(loop.params["jaxpr"].jaxpr) if e.primitive.name == "cond"]
-        assert len(outputs) == cfg.td3.policy_delay  # one information branch per update of a scan step
-        assert max(outputs) <= 4 if packed else min(outputs) >= 20, outputs
-        carry, m = trainer.run(carry, 4)
-        runs[packed] = (carry.agents, m)
-    (agents, m), (agents_p, m_p) = runs[False], runs[True]
-    assert float(m_p["train/human/info_steps"][-1, 0]) == 14 and float(m_p["train/human/info_loss"][-1, 0]) > 0
-    _assert_same_training((agents, m), (agents_p, m_p))
-    cli = script("train")
-    assert cli.parse(["--method", "td3-ltd3", "--packed-info", "--run-dir", "/tmp/x"])[0].td3.packed_info
-    with pytest.raises(SystemExit):
-        cli.parse(["--method", "td3-td3", "--packed-info", "--run-dir", "/tmp/x"])  # no information step
-
-
 def test_information_steps_at_fixed_places_make_the_same_updates_without_a_branch(tmp_path):
     """td3.branchless_info: with an epoch's updates a multiple of lcm(policy_delay, info_every) (48 of 6 here), the
     scan steps through 6 updates at a time with the information steps at fixed places and no branch left in its
@@ -883,52 +859,22 @@ def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
                             "run.checkpoint_every (10), got 7"), err
 
 
-# ------------------------------------------------------------------------------------ concurrent updates
-def _perturbed(carry):
-    """The carry with the envs' current observations moved: the epoch's first transitions differ, nothing else."""
-    env = carry.rollout.env
-    return carry.replace(rollout=carry.rollout.replace(env=env.replace(obs=jax.tree.map(lambda o: o + 1.0, env.obs))))
-
-
-def test_concurrent_updates_read_the_buffers_as_the_epoch_found_them(tmp_path):
-    """td3.concurrent_updates: an epoch's updates sample only earlier epochs' transitions, so with update_after one
-    epoch's worth they begin an epoch later than the sequential loop's, and an epoch whose own transitions differ
-    ends with the same agents (the sequential loop's differ: its updates sample them) and other buffers."""
-    td3 = dataclasses.replace(SMALL, update_after=160)  # one epoch's transitions (16 envs x 10 steps)
-    out = {}
-    for concurrent in (False, True):
-        cfg = probe_cfg(tmp_path, f"c{concurrent}", td3=dataclasses.replace(td3, concurrent_updates=concurrent),
-                        total_steps=16 * 10 * 3, num_seeds=1)
-        trainer = make_trainer(cfg, ProbeEnv())
-        carry, m0 = trainer.run(trainer.init(0), 1)
-        twin = _perturbed(jax.tree.map(jnp.copy, carry))  # run donates its carry
-        after, m1 = trainer.run(carry, 1)
-        other, _ = trainer.run(twin, 1)
-        out[concurrent] = (float(m0["train/robot/updates"][0, 0]), float(m1["train/robot/updates"][0, 0]),
-                           after, other)
-    n = cfg.updates_per_epoch
-    assert out[False][:2] == (n, n) and out[True][:2] == (0.0, n)
-    for concurrent, (_, _, after, other) in out.items():
-        same = all(np.array_equal(x, y) for x, y in zip(jax.tree.leaves(after.agents), jax.tree.leaves(other.agents)))
-        assert same == concurrent
-        assert not np.array_equal(after.extra["robot"].data["obs"], other.extra["robot"].data["obs"])
-
-
-def test_concurrent_updates_learn_the_probe_task_on_a_side_stream_of_a_gpu(tmp_path, monkeypatch):
-    from mjx_assist.training import compile_options
-
-    td3 = dataclasses.replace(SMALL, concurrent_updates=True, fused_agents=True)
-    cfg = probe_cfg(tmp_path, td3=td3, total_steps=16 * 10 * 60)
-    out = train(cfg, env=ProbeEnv())
-    assert out["metrics"]["train/episode_return"] > -0.6  # as the sequential loop's (random actions: about -12)
-    assert out["metrics"]["train/robot/updates"] == cfg.updates_per_epoch
-    trainer = make_trainer(cfg, ProbeEnv())
-    carry = jax.eval_shape(trainer._init, 0)
-    assert "_xla_stream_annotation" not in jax.jit(trainer._epoch).lower(carry).as_text()  # a CPU: one program
-    monkeypatch.setattr(compile_options, "_default_platform", lambda: "gpu")
-    text = jax.jit(make_trainer(cfg, ProbeEnv())._epoch).lower(carry).as_text()
-    assert text.count("_xla_stream_annotation") == 1 and '_xla_stream_annotation = "1"' in text  # the one call
-    cli = script("train")
-    assert cli.parse(["--method", "td3-td3", "--concurrent-updates", "--run-dir", "/tmp/x"])[0].td3.concurrent_updates
-    with pytest.raises(ValueError, match="concurrent_updates"):
-        TrainConfig.preset("fast", method="ppo-lppo", td3={"concurrent_updates": True})
+# ------------------------------------------------------------------------ a removed field in a stored config
+@pytest.mark.parametrize("field", ["concurrent_updates", "packed_info"])
+def test_a_run_written_with_a_removed_switch_off_still_reads_and_one_with_it_on_says_why_not(tmp_path, field):
+    """td3.concurrent_updates and td3.packed_info (2026-12-25, dropped after the GPU timed them no faster): a
+    config.json that holds one at False is the run it was; one that held it True gets a one-line error naming
+    the field."""
+    cfg = TrainConfig.preset("fast", method="td3-ltd3")
+    for on in (False, True):
+        old = json.loads(cfg.to_json())
+        old["td3"][field] = on
+        run = tmp_path / f"on{on}"
+        run.mkdir()
+        (run / "config.json").write_text(json.dumps(old))
+        if not on:
+            assert read_config(run) == cfg
+        else:
+            with pytest.raises(CheckpointError, match=rf"td3\.{field} is no longer built") as err:
+                read_config(run)
+            assert "\n" not in str(err.value)

@@ -15,8 +15,6 @@ update counter, shared by every seed, so the skipped steps are real branches und
 
 from __future__ import annotations
 
-import itertools
-import math
 from typing import Any
 
 import jax
@@ -196,8 +194,7 @@ class TD3Learner:
             operand = (self._info_part(params), opt["info"])
             if info is None:
                 do_info = count % c.info_every == 0
-                cond = packed_cond if c.packed_info else jax.lax.cond
-                (part, opt["info"]), (info_loss, info_mse) = cond(do_info, info_step, skip, operand)
+                (part, opt["info"]), (info_loss, info_mse) = jax.lax.cond(do_info, info_step, skip, operand)
             else:
                 do_info = jnp.asarray(info)
                 (part, opt["info"]), (info_loss, info_mse) = (info_step if info else skip)(operand)
@@ -208,43 +205,6 @@ class TD3Learner:
     @staticmethod
     def _info_part(params):
         return {"pi": params["pi"], "info": params["info"]}
-
-
-def packed_cond(pred, true_fn, false_fn, operand):
-    """jax.lax.cond(pred, true_fn, false_fn, operand), each branch returning (new operand, aux), with the operand's
-    float32 leaves carried through the branch as one vector (td3.packed_info). A GPU runs a branch that passes a
-    buffer through by copying it, one copy kernel per buffer: 44 per fused LTD3 update, a third of its kernels
-    (docs/benchmarks.md), where one vector takes one; slicing it back costs a kernel per leaf unless XLA fuses
-    them, which only a GPU timing tells. The same values: the leaves are only concatenated and sliced."""
-    leaves, tree = jax.tree.flatten(operand)
-    packed = [i for i, x in enumerate(leaves) if x.dtype == jnp.float32]
-    if len(packed) < 2:
-        return jax.lax.cond(pred, true_fn, false_fn, operand)
-    others = [i for i in range(len(leaves)) if i not in packed]
-    shapes = [leaves[i].shape for i in packed]
-    ends = list(itertools.accumulate(math.prod(shape) for shape in shapes))
-
-    def pack(tree_):
-        ls = jax.tree.leaves(tree_)
-        return jnp.concatenate([ls[i].reshape(-1) for i in packed]), [ls[i] for i in others]
-
-    def unpack(carried):
-        vec, rest = carried
-        ls = [None] * len(leaves)
-        for i, start, end, shape in zip(packed, [0, *ends[:-1]], ends, shapes):
-            ls[i] = vec[start:end].reshape(shape)
-        for i, x in zip(others, rest):
-            ls[i] = x
-        return jax.tree.unflatten(tree, ls)
-
-    def branch(fn):
-        def run(carried):
-            new, aux = fn(unpack(carried))
-            return pack(new), aux
-        return run
-
-    carried, aux = jax.lax.cond(pred, branch(true_fn), branch(false_fn), pack(operand))
-    return unpack(carried), aux
 
 
 def _step(optimiser, grads, params, opt_state):

@@ -150,11 +150,6 @@ def parse(argv=None):
                    help="TD3 methods: td3.gemm_bias_grads (bias gradients as matrix products instead of reductions)")
     p.add_argument("--predraw", action=argparse.BooleanOptionalAction,
                    help="TD3 methods: td3.predraw (an epoch's draws for its updates made before the update loop)")
-    p.add_argument("--packed-info", action=argparse.BooleanOptionalAction, help="TD3 methods: td3.packed_info "
-                   "(LTD3's information-step branch carries what it updates as one vector)")
-    p.add_argument("--concurrent-updates", action=argparse.BooleanOptionalAction, help="TD3 methods: "
-                   "td3.concurrent_updates (the updates read the buffers as the epoch found them, on a second GPU "
-                   "stream beside the rollout)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--branch-info", action="store_true", help="TD3 methods: td3.branchless_info false (LTD3's "
@@ -184,8 +179,7 @@ def parse(argv=None):
                              ("stacked_critics", args.stacked_critics),
                              ("fused_agents", args.fused_agents),
                              ("gemm_bias_grads", args.gemm_bias_grads),
-                             ("predraw", args.predraw), ("packed_info", args.packed_info),
-                             ("concurrent_updates", args.concurrent_updates))
+                             ("predraw", args.predraw))
            if v is not None}
     return args, td3
 
@@ -243,11 +237,7 @@ def main(argv=None):
                                     if METHODS[method].off_policy else None,
                                     "td3_predraw": cfg.td3.predraw
                                     if METHODS[method].off_policy else None,
-                                    "td3_packed_info": cfg.td3.packed_info
-                                    if METHODS[method].off_policy else None,
                                     "td3_branchless_info": cfg.td3.branchless_info
-                                    if METHODS[method].off_policy else None,
-                                    "td3_concurrent_updates": cfg.td3.concurrent_updates
                                     if METHODS[method].off_policy else None}) + "\n")
 
 

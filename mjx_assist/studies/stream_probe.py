@@ -1,4 +1,5 @@
-"""Can XLA run two independent loops of one program side by side on a GPU? A probe for td3.concurrent_updates.
+"""Can XLA run two independent loops of one program side by side on a GPU? The probe behind dropping
+td3.concurrent_updates (an epoch's updates on a second stream beside its rollout: slower, docs/benchmarks.md).
 
     python -m mjx_assist.studies.stream_probe --out stream_probe.jsonl
 
@@ -9,7 +10,7 @@ variant is one jitted program, timed alone (median of `--calls` calls after a fi
 
 - `updates`, `rollout`: one loop alone;
 - `sequential`: both, on one stream;
-- `side`: the updates on GPU stream 1 (compile_options.side_stream) beside the rollout;
+- `side`: the updates on GPU stream 1 (`side_stream` below) beside the rollout;
 - `side_branch`: the same with a `lax.cond` in every update step (LTD3's information-step branch);
 - `side_sizes`: the same with the updates reading an int32 vector through `jnp.maximum` (replay.sample_slots:
   the op XLA's check failed on when next18 compiled td3cc, docs/benchmarks.md).
@@ -21,16 +22,46 @@ A variant that XLA fails to compile gets its error instead of a time. Overlap sh
 from __future__ import annotations
 
 import argparse
+import inspect
 import statistics
 import time
 
 import jax
 import jax.numpy as jnp
+from jax._src import config as jax_config
+from jax._src.core import MemorySpace
+from jax.experimental import compute_on
 
 from mjx_assist.studies.jsonl import emit
-from mjx_assist.training.compile_options import side_stream
+from mjx_assist.training import compile_options
 
 VARIANTS = ("updates", "rollout", "sequential", "side", "side_branch", "side_sizes")
+
+
+def side_stream(fn):
+    """fn as one call that XLA runs on GPU stream 1, waiting for its inputs there and for its results where they are
+    used; on another backend jax.jit(fn), so that its programs and cache keys stay the same."""
+    if compile_options._default_platform() != "gpu":
+        return jax.jit(fn)
+
+    def unannotated(*args):
+        # compute_on traces fn under its compute type, and JAX then annotates every op inside, each of which XLA
+        # 0.11 wraps in an async call of its own (and aborts on a parameter: docs/benchmarks.md, next18): traced
+        # without it, the annotation stays on the one call around fn
+        state = getattr(jax_config, "compute_on_context_manager", None)
+        if state is None:  # a JAX without the setting: its own marks
+            return fn(*args)
+        previous = state.swap_local(None)
+        try:
+            return fn(*args)
+        finally:
+            state.set_local(previous)
+
+    # the functional form: compute_on2 up to JAX 0.10, compute_on from 0.11 (where the context manager went)
+    call = compute_on.compute_on
+    if "out_memory_spaces" not in inspect.signature(call).parameters:
+        call = compute_on.compute_on2
+    return call(unannotated, compute_type="gpu_stream:1", out_memory_spaces=MemorySpace.Device)
 
 
 def make_parts(batch: int, width: int, steps: int, envs: int, iterations: int):

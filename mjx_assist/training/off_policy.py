@@ -22,7 +22,6 @@ from mjx_assist.agents import replay
 from mjx_assist.agents.fused import FusedUpdate
 from mjx_assist.config import MATMUL_PRECISIONS
 from mjx_assist.training.base import TrainCarry, TrainerBase
-from mjx_assist.training.compile_options import side_stream
 from mjx_assist.training.rollout import AGENTS
 
 # an update's metrics that are averaged over the updates that ran that step (flag key -> metric keys)
@@ -65,26 +64,10 @@ class OffPolicyTrainer(TrainerBase):
         cfg = self.cfg
         params = {a: carry.agents[a].params for a in AGENTS}
         explore = carry.epoch * cfg.steps_per_epoch < cfg.td3.start_steps
-        concurrent = cfg.td3.concurrent_updates
-        split4 = lambda key: tuple(jnp.moveaxis(jax.vmap(lambda k: jax.random.split(k, 4))(key), 1, 0))  # noqa: E731
-
-        def updates(buffers, k_robot, k_human):
-            with jax.named_scope("updates"):
-                run = side_stream(self._updates) if concurrent else self._updates
-                return run({a: carry.agents[a] for a in AGENTS}, buffers, {"human": k_human, "robot": k_robot},
-                           carry.epoch * cfg.updates_per_epoch)
-
-        start = carry.rollout
-        if concurrent:  # the updates need nothing of the rollout: their keys are drawn before it
-            k_rollout, k_states, k_robot, k_human = split4(carry.rollout.key)
-            agents, per_agent = updates(carry.extra, k_robot, k_human)
-            start = start.replace(key=k_rollout)
         with jax.named_scope("rollout"):  # the parts' names: studies/bench_train.py --profile sums per part
-            rollout, traj, stats = self.rollout(start, params, explore)
-        if concurrent:
-            key_next = rollout.key
-        else:
-            key_next, k_states, k_robot, k_human = split4(rollout.key)
+            rollout, traj, stats = self.rollout(carry.rollout, params, explore)
+        keys = jax.vmap(lambda k: jax.random.split(k, 4))(rollout.key)
+        key_next, k_states, k_robot, k_human = (keys[:, i] for i in range(4))
 
         # a step ends an episode by the time limit or by a true terminal; only the latter stops the bootstrap
         terminal = traj["done"] & ~traj["time_limit"]
@@ -98,8 +81,9 @@ class OffPolicyTrainer(TrainerBase):
                            "terminal": jnp.swapaxes(terminal, 0, 1).astype(jnp.float32), "z": z}
             with jax.named_scope("replay"):
                 buffers[agent] = jax.vmap(replay.add)(carry.extra[agent], jax.tree.map(flat, transitions))
-        if not concurrent:
-            agents, per_agent = updates(buffers, k_robot, k_human)
+        with jax.named_scope("updates"):
+            agents, per_agent = self._updates({a: carry.agents[a] for a in AGENTS}, buffers,
+                                              {"human": k_human, "robot": k_robot}, carry.epoch * cfg.updates_per_epoch)
         metrics = {f"train/{agent}/{k}": v for agent, m in per_agent.items() for k, v in m.items()}
         agents, metrics, stopped = self._guard(carry, agents, metrics)
         states = self._pick_states(k_states, seed_major["obs"]["human"])
@@ -256,11 +240,4 @@ class OffPolicyTrainer(TrainerBase):
 
         # the same for every seed and agent (both buffers take every transition)
         ready = buffers["human"].size[0] >= self.cfg.td3.update_after
-        if self.cfg.td3.concurrent_updates:
-            # no branch: a GPU reads a branch's predicate back to the host, which would hold the host at the side
-            # stream until its updates begin, and the rollout's launches behind it; an epoch that is not ready
-            # computes updates and keeps none
-            new, metrics = run(states)
-            keep = lambda n, o: jnp.where(ready, n, o)
-            return jax.tree.map(keep, new, states), jax.tree.map(lambda m: keep(m, jnp.zeros_like(m)), metrics)
         return jax.lax.cond(ready, run, skip, states)
