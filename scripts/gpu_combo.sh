@@ -135,6 +135,10 @@ speed() {
       # `wide` (4 096 x 2, 256 updates of batch 4 096: learned 3 of 3 seeds unfused) with fused updates
       widefuse) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
         --fused-agents > $R/bench_train_widefuse.log 2>&1 ;;
+      # widefuse with its bias gradients as matrix products: XLA's deterministic column reductions may cost more
+      # than the autotuned ones that wide64fusegemm was timed against (0.5 % then)
+      widefusegemm) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
+        --fused-agents --gemm-bias-grads > $R/bench_train_widefusegemm.log 2>&1 ;;
       # (the td3cc, td3cclhs, widefusecc, ltd3advcc and ltd3advcccond arms of next18-19 timed td3.concurrent_updates,
       # dropped after next19: docs/benchmarks.md)
       # TD3-LTD3-adv at 1 000 updates per epoch, a multiple of lcm(policy_delay, info_every): its information
@@ -540,14 +544,15 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
-# JOB=next20 (~21 min): what the reproducible settings cost on one card, and whether widefuse learns at five seeds.
+# JOB=next20 (~24 min): what the reproducible settings cost on one card, and whether widefuse learns at five seeds.
 # next19 (one H200) found that XLA's persisted autotuning repeats a seed without the deterministic ops, and timed
 # them only across leases (PPO-LPPO-adv's epoch 55-64 % longer with them). At most 8 processes, memory under 0.85:
-# (A) the timed arms compiled into the cache, four at a time at 0.15 each, beside studies/repeat_train of TD3-TD3
-#     on the defaults (next19 lost it) at 0.12;
-# (B) each arm timed alone: PPO-LPPO-adv, TD3-TD3 (fast preset) and widefuse with the deterministic ops (the
-#     default), without them (nodet/), and without them under --xla_gpu_autotune_level=0 (at0/: next17 found it
-#     repeats TD3-TD3 too; what does it cost?);
+# (A) the timed arms compiled into the cache, seven at 0.1 each beside studies/repeat_train of TD3-TD3 on the
+#     defaults (next19 lost it) at 0.12, then the two under autotune level 0;
+# (B) each arm timed alone: PPO-LPPO-adv, TD3-TD3 (fast preset), widefuse, widefusegemm and wide64fuse (half
+#     widefuse's updates: what one update costs with the deterministic ops) with them (the default), the first
+#     three without them (nodet/), PPO-LPPO-adv and widefuse without them under --xla_gpu_autotune_level=0 (at0/:
+#     next17 found it repeats TD3-TD3 too; what does it cost?);
 # (C) widefuse5 (widefuse's layout, 5 seeds, base 2000: between w64fuse5 and ratio8x5 in updates) trained alone,
 #     then eval.py. A lease cut short loses (C) first.
 if [ "${JOB:-}" = next20 ]; then
@@ -555,9 +560,11 @@ if [ "${JOB:-}" = next20 ]; then
     ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 python -m mjx_assist.studies.repeat_train --xla-flags= \
         --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
         > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
-    WARM_MEM=0.15 speed_warm ppo td3 widefuse
-    WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse
-    XLA_FLAGS=--xla_gpu_autotune_level=0 WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse
+    ( WARM_MEM=0.1 speed_warm ppo td3 widefuse widefusegemm ) &
+    ( WARM_MEM=0.1 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse ) &
+    wait
+    ( WARM_MEM=0.2 speed_warm wide64fuse ) &
+    XLA_FLAGS=--xla_gpu_autotune_level=0 WARM_MEM=0.2 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo widefuse
     wait )
   ( jax_studies_setup
     export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
@@ -565,7 +572,8 @@ if [ "${JOB:-}" = next20 ]; then
     speed ppo td3 widefuse
     mkdir -p $R/nodet $R/at0
     ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 widefuse )
-    ( R=$R/at0 XLA_FLAGS=--xla_gpu_autotune_level=0 SPEED_EXTRA=--no-deterministic-ops speed ppo td3 widefuse )
+    ( R=$R/at0 XLA_FLAGS=--xla_gpu_autotune_level=0 SPEED_EXTRA=--no-deterministic-ops speed ppo widefuse )
+    speed widefusegemm wide64fuse
     log "next20 timing done" )
   log "next20 training widefuse5"
   ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
