@@ -262,6 +262,11 @@ class RunConfig:
     another process on the same kind of card; without them the kernels XLA's autotuner keeps can differ
     between processes (mjx_assist/training/compile_options.py). No effect on a CPU. False: the autotuner's
     fastest kernels; two runs of a seed then part at float rounding and drift apart."""
+    autotune_cache: str = ""
+    """With deterministic_ops false, a directory where XLA keeps its autotuner's choices per fusion on a GPU: the
+    first compile of a program writes them, and later compiles on this machine read them, so a seed repeats in
+    another process on this machine with the autotuned kernels (next19: TD3-TD3 and PPO-LPPO-adv bit for bit).
+    Another machine autotunes anew unless the directory travels. "" keeps none. No effect on a CPU."""
 
 
 @dataclass(frozen=True)
@@ -343,6 +348,10 @@ class TrainConfig:
                f"along them): run.devices must be 1, got {r.devices}")
         _check(r.devices == 0 or r.num_envs % r.devices == 0,
                f"run.num_envs ({r.num_envs}) must be a multiple of run.devices ({r.devices})")
+        _check(isinstance(r.autotune_cache, str), f"run.autotune_cache must be a directory path, got {r.autotune_cache!r}")
+        _check(not (r.autotune_cache and r.deterministic_ops),
+               "run.autotune_cache keeps the autotuner's choices, which the deterministic ops do without: set "
+               "run.deterministic_ops false with it (train.py --no-deterministic-ops)")
         _check(r.checkpoint_every % r.log_every == 0,
                f"run.checkpoint_every ({r.checkpoint_every}) must be a multiple of run.log_every ({r.log_every})")
         full = r.full_checkpoint_every

@@ -544,27 +544,33 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
-# JOB=next20 (~24 min): what the reproducible settings cost on one card, and whether widefuse learns at five seeds.
+# JOB=next20 (~26 min): what the reproducible settings cost on one card, and whether widefuse learns at five seeds.
 # next19 (one H200) found that XLA's persisted autotuning repeats a seed without the deterministic ops, and timed
 # them only across leases (PPO-LPPO-adv's epoch 55-64 % longer with them). At most 8 processes, memory under 0.85:
-# (A) the timed arms compiled into the cache, seven at 0.1 each beside studies/repeat_train of TD3-TD3 on the
-#     defaults (next19 lost it) at 0.12, then the two under autotune level 0;
+# (A) the timed arms compiled into the cache, seven at 0.1 each beside studies/repeat_train (at 0.12) of TD3-TD3 on
+#     the defaults (next19 lost it) and then of PPO-LPPO-adv with run.autotune_cache (--autotune-cache: next19's
+#     shared autotuning as a compile option), then the other four at 0.15;
 # (B) each arm timed alone: PPO-LPPO-adv, TD3-TD3 (fast preset), widefuse, widefusegemm and wide64fuse (half
 #     widefuse's updates: what one update costs with the deterministic ops) with them (the default), the first
 #     three without them (nodet/), PPO-LPPO-adv and widefuse without them under --xla_gpu_autotune_level=0 (at0/:
-#     next17 found it repeats TD3-TD3 too; what does it cost?);
+#     next17 found it repeats TD3-TD3 too; what does it cost?), and PPO-LPPO-adv with --autotune-cache (atc/);
 # (C) widefuse5 (widefuse's layout, 5 seeds, base 2000: between w64fuse5 and ratio8x5 in updates) trained alone,
 #     then eval.py. A lease cut short loses (C) first.
 if [ "${JOB:-}" = next20 ]; then
   ( jax_studies_setup
-    ( XLA_PYTHON_CLIENT_MEM_FRACTION=0.12 python -m mjx_assist.studies.repeat_train --xla-flags= \
-        --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
-        > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?" ) &
-    ( WARM_MEM=0.1 speed_warm ppo td3 widefuse widefusegemm ) &
-    ( WARM_MEM=0.1 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse ) &
-    wait
-    ( WARM_MEM=0.2 speed_warm wide64fuse ) &
-    XLA_FLAGS=--xla_gpu_autotune_level=0 WARM_MEM=0.2 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo widefuse
+    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.12; T="python -m mjx_assist.studies.repeat_train --xla-flags="
+      $T --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
+        > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?"
+      # run.autotune_cache, the config's route to next19's shared autotuning (a compile option, no XLA_FLAGS)
+      $T --out $R/repeat_train_ppo_atc.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
+        --total-steps 102400 --no-deterministic-ops --autotune-cache /tmp/atc_repeat > $R/repeat_ppo_atc.log 2>&1
+      log "repeat_train ppo-lppo-adv autotune cache rc=$?" ) &
+    ( WARM_MEM=0.1 speed_warm ppo td3 widefuse widefusegemm ) & w1=$!
+    ( WARM_MEM=0.1 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse ) & w2=$!
+    wait $w1 $w2  # the repeat studies may go on beside the next compiles
+    ( WARM_MEM=0.15 speed_warm wide64fuse ) &
+    ( WARM_MEM=0.15 SPEED_EXTRA="--no-deterministic-ops --autotune-cache /tmp/atc_bench" speed_warm ppo ) &
+    XLA_FLAGS=--xla_gpu_autotune_level=0 WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo widefuse
     wait )
   ( jax_studies_setup
     export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
@@ -573,6 +579,7 @@ if [ "${JOB:-}" = next20 ]; then
     mkdir -p $R/nodet $R/at0
     ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 widefuse )
     ( R=$R/at0 XLA_FLAGS=--xla_gpu_autotune_level=0 SPEED_EXTRA=--no-deterministic-ops speed ppo widefuse )
+    mkdir -p $R/atc; ( R=$R/atc SPEED_EXTRA="--no-deterministic-ops --autotune-cache /tmp/atc_bench" speed ppo )
     speed widefusegemm wide64fuse
     log "next20 timing done" )
   log "next20 training widefuse5"

@@ -1,5 +1,6 @@
 """run.deterministic_ops: on a GPU every program of a run, and the evaluation's, is compiled with XLA's
-deterministic ops (a seed repeats across processes only with them: next17); on a CPU none gets an option."""
+deterministic ops (a seed repeats across processes with them: next17), or with run.autotune_cache with its
+autotuning kept in a directory (next19); on a CPU none gets an option."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from probe_env import ProbeEnv
 from mjx_assist.config import TrainConfig
 from mjx_assist.evaluation.engine import Engine
 from mjx_assist.protocol.plan import same_run
+from mjx_assist.studies import bench_train
 from mjx_assist.training import compile_options, make_trainer
 
 DET = (("xla_gpu_deterministic_ops", True),)
@@ -47,11 +49,45 @@ def test_every_program_of_a_run_gets_the_option_on_a_gpu_only_when_asked(on_gpu,
     assert options(trainer._reset, trainer._env_keys(0)) == want
 
 
+def test_the_autotune_cache_reaches_every_program_on_a_gpu_without_the_deterministic_ops(on_gpu, tmp_path):
+    """run.autotune_cache: XLA's per-fusion autotuning kept in a directory (made if missing) that later compiles
+    read (next19: a shared one repeated TD3-TD3 and PPO-LPPO-adv without the deterministic ops); refused beside
+    them, in the config and in both CLIs with one line; set again on resume; no option on a CPU; the same run to
+    the protocol."""
+    cache = tmp_path / "at" / "cache"
+    trainer = probe_trainer(deterministic_ops=False, autotune_cache=str(cache))
+    want = (("xla_gpu_per_fusion_autotune_cache_dir", str(cache)),)
+    carry = jax.eval_shape(trainer._init, 0)
+    assert options(trainer.run, carry, np.int32(1)) == want
+    assert options(trainer._env_keys_jit, 0) == want and cache.is_dir()
+    with pytest.raises(ValueError, match="run.autotune_cache keeps the autotuner's choices"):
+        probe_trainer(autotune_cache=str(cache))  # deterministic_ops on (the default)
+    train_cli = script("train")
+    parse = lambda *a: train_cli.parse([*a, "--run-dir", str(tmp_path / "x")])[0].run  # noqa: E731
+    assert parse("--no-deterministic-ops", "--autotune-cache", "d").autotune_cache == "d"
+    assert parse().autotune_cache == ""
+    with pytest.raises(SystemExit):
+        parse("--autotune-cache", "d")
+    run = tmp_path / "old"
+    run.mkdir()
+    stored = TrainConfig.preset("fast", method="td3-td3", deterministic_ops=False, autotune_cache="d")
+    (run / "config.json").write_text(stored.to_json())
+    resumed = lambda *a: train_cli.parse(["--resume", str(run), *a])[0].run  # noqa: E731
+    assert resumed().autotune_cache == "d" and resumed("--autotune-cache", "").autotune_cache == ""
+    both = resumed("--deterministic-ops", "--autotune-cache", "")  # together, though each alone contradicts
+    assert both.deterministic_ops and both.autotune_cache == ""
+    assert same_run(stored, stored.with_run(autotune_cache="", deterministic_ops=True))
+    assert bench_train.parse(["--no-deterministic-ops", "--autotune-cache", "d"])[0].autotune_cache == "d"
+    with pytest.raises(SystemExit):
+        bench_train.parse(["--autotune-cache", "d"])
+
+
 def test_a_cpu_gets_no_option():
     # the default (deterministic_ops on) changes nothing on a CPU: no other program, no other cache key
     assert jax.default_backend() == "cpu"
     trainer = probe_trainer()
     assert trainer.cfg.run.deterministic_ops and trainer.compiler_options is None
+    assert compile_options.compiler_options(False, "/nonexistent/at") is None  # nor the autotune cache's
     assert options(trainer._env_keys_jit, 0) == ()
 
 
