@@ -348,7 +348,8 @@ class TrainConfig:
                f"along them): run.devices must be 1, got {r.devices}")
         _check(r.devices == 0 or r.num_envs % r.devices == 0,
                f"run.num_envs ({r.num_envs}) must be a multiple of run.devices ({r.devices})")
-        _check(isinstance(r.autotune_cache, str), f"run.autotune_cache must be a directory path, got {r.autotune_cache!r}")
+        _check(isinstance(r.autotune_cache, str),
+               f"run.autotune_cache must be a directory path, got {r.autotune_cache!r}")
         _check(not (r.autotune_cache and r.deterministic_ops),
                "run.autotune_cache keeps the autotuner's choices, which the deterministic ops do without: set "
                "run.deterministic_ops false with it (train.py --no-deterministic-ops)")

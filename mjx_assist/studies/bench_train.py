@@ -173,9 +173,10 @@ def parse(argv=None):
                 p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
-    if args.autotune_cache and args.deterministic_ops:
-        p.error("--autotune-cache keeps the autotuner's choices, which the deterministic ops do without: add "
-                "--no-deterministic-ops")
+    try:  # the config's own check of the two, before any arm compiles (each arm makes its config later)
+        TrainConfig().with_run(deterministic_ops=args.deterministic_ops, autotune_cache=args.autotune_cache)
+    except ValueError as e:
+        p.error(str(e))
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
                              ("polyak", args.polyak), ("average_polyak", args.average_polyak),
                              ("matmul_precision", args.matmul_precision), ("compute_dtype", args.compute_dtype),
