@@ -99,6 +99,10 @@ def parse(argv=None):
     p.add_argument("--deterministic-ops", action=argparse.BooleanOptionalAction,
                    help="on a GPU, XLA's deterministic kernels, so that a seed repeats in another process (default; "
                    "--no-deterministic-ops: the autotuner's fastest, and a seed does not repeat; also with --resume)")
+    p.add_argument("--autotune", action=argparse.BooleanOptionalAction,
+                   help="with --no-deterministic-ops, --no-autotune: on a GPU, XLA's default kernels with its "
+                   "autotuner off, so that a seed repeats in another process at a few per cent of the speed "
+                   "(default: autotuned; also with --resume)")
     p.add_argument("--autotune-cache", metavar="DIR", help="with --no-deterministic-ops: on a GPU, XLA's "
                    "autotuner keeps its choices in DIR and later runs on this machine read them, so a seed repeats "
                    "with the autotuned kernels (also with --resume; '' for none)")
@@ -126,9 +130,9 @@ def parse(argv=None):
                 cfg = cfg.with_run(keep_checkpoints=args.keep_checkpoints)
             if args.full_checkpoint_every is not None:
                 cfg = cfg.with_run(full_checkpoint_every=args.full_checkpoint_every)
-            kernels = {k: v for k, v in (("deterministic_ops", args.deterministic_ops),
+            kernels = {k: v for k, v in (("deterministic_ops", args.deterministic_ops), ("autotune", args.autotune),
                                          ("autotune_cache", args.autotune_cache)) if v is not None}
-            if kernels:  # together: each alone may contradict the stored other
+            if kernels:  # together: each alone may contradict the stored others
                 cfg = cfg.with_run(**kernels)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
@@ -141,7 +145,7 @@ def parse(argv=None):
                                  ("log_every", args.log_every), ("checkpoint_every", args.checkpoint_every),
                                  ("full_checkpoint_every", args.full_checkpoint_every), ("devices", args.devices),
                                  ("keep_checkpoints", args.keep_checkpoints),
-                                 ("deterministic_ops", args.deterministic_ops),
+                                 ("deterministic_ops", args.deterministic_ops), ("autotune", args.autotune),
                                  ("autotune_cache", args.autotune_cache))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"

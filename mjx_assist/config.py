@@ -267,6 +267,12 @@ class RunConfig:
     first compile of a program writes them, and later compiles on this machine read them, so a seed repeats in
     another process on this machine with the autotuned kernels (next19: TD3-TD3 and PPO-LPPO-adv bit for bit).
     Another machine autotunes anew unless the directory travels. "" keeps none. No effect on a CPU."""
+    autotune: bool = True
+    """With deterministic_ops false, False compiles the run's programs on a GPU with XLA's autotuner off
+    (xla_gpu_autotune_level 0): XLA's default kernels, the same in every process, so a seed repeats on any
+    machine with the same card and software without the deterministic ops' cost (next17: TD3-TD3 bit for bit;
+    next20 on an H200: PPO-LPPO-adv's epoch 5.6 % longer than autotuned, against 62 % with the ops). No effect
+    on a CPU."""
 
 
 @dataclass(frozen=True)
@@ -353,6 +359,13 @@ class TrainConfig:
         _check(not (r.autotune_cache and r.deterministic_ops),
                "run.autotune_cache keeps the autotuner's choices, which the deterministic ops do without: set "
                "run.deterministic_ops false with it (train.py --no-deterministic-ops)")
+        _check(isinstance(r.autotune, bool), f"run.autotune must be true or false, got {r.autotune!r}")
+        _check(r.autotune or not r.deterministic_ops,
+               "run.autotune false is a route to a repeatable seed without the deterministic ops: set "
+               "run.deterministic_ops false with it (train.py --no-deterministic-ops --no-autotune)")
+        _check(r.autotune or not r.autotune_cache,
+               "run.autotune_cache keeps the autotuner's choices, and run.autotune false turns the autotuner off: "
+               "set one of them")
         _check(r.checkpoint_every % r.log_every == 0,
                f"run.checkpoint_every ({r.checkpoint_every}) must be a multiple of run.log_every ({r.log_every})")
         full = r.full_checkpoint_every

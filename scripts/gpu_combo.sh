@@ -137,6 +137,9 @@ speed() {
         --fused-agents > $R/bench_train_widefuse.log 2>&1 ;;
       # widefuse with its bias gradients as matrix products: XLA's deterministic column reductions may cost more
       # than the autotuned ones that wide64fusegemm was timed against (0.5 % then)
+      # TD3-LTD3-adv in widefuse's layout: the method the issue's target names beside PPO-LPPO-adv
+      ltd3advwidefuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
+        --update-ratio 0.03125 --fused-agents > $R/bench_train_ltd3advwidefuse.log 2>&1 ;;
       widefusegemm) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
         --fused-agents --gemm-bias-grads > $R/bench_train_widefusegemm.log 2>&1 ;;
       # (the td3cc, td3cclhs, widefusecc, ltd3advcc and ltd3advcccond arms of next18-19 timed td3.concurrent_updates,
@@ -544,46 +547,33 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
-# JOB=next20 (~26 min): what the reproducible settings cost on one card, and whether widefuse learns at five seeds.
-# next19 (one H200) found that XLA's persisted autotuning repeats a seed without the deterministic ops, and timed
-# them only across leases (PPO-LPPO-adv's epoch 55-64 % longer with them). At most 8 processes, memory under 0.85:
-# (A) the timed arms compiled into the cache, seven at 0.1 each beside studies/repeat_train (at 0.12) of TD3-TD3 on
-#     the defaults (next19 lost it) and then of PPO-LPPO-adv with run.autotune_cache (--autotune-cache: next19's
-#     shared autotuning as a compile option), then the other four at 0.15;
-# (B) each arm timed alone: PPO-LPPO-adv, TD3-TD3 (fast preset), widefuse, widefusegemm and wide64fuse (half
-#     widefuse's updates: what one update costs with the deterministic ops) with them (the default), the first
-#     three without them (nodet/), PPO-LPPO-adv and widefuse without them under --xla_gpu_autotune_level=0 (at0/:
-#     next17 found it repeats TD3-TD3 too; what does it cost?), and PPO-LPPO-adv with --autotune-cache (atc/);
-# (C) widefuse5 (widefuse's layout, 5 seeds, base 2000: between w64fuse5 and ratio8x5 in updates) trained alone,
-#     then eval.py. A lease cut short loses (C) first.
-if [ "${JOB:-}" = next20 ]; then
-  ( jax_studies_setup
-    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.12; T="python -m mjx_assist.studies.repeat_train --xla-flags="
-      $T --out $R/repeat_train_td3.jsonl -- --robot jaco --method td3-td3 --num-seeds 3 --total-steps 40960 \
-        > $R/repeat_td3.log 2>&1; log "repeat_train td3-td3 rc=$?"
-      # run.autotune_cache, the config's route to next19's shared autotuning (a compile option, no XLA_FLAGS)
-      $T --out $R/repeat_train_ppo_atc.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
-        --total-steps 102400 --no-deterministic-ops --autotune-cache /tmp/atc_repeat > $R/repeat_ppo_atc.log 2>&1
-      log "repeat_train ppo-lppo-adv autotune cache rc=$?" ) &
-    ( WARM_MEM=0.1 speed_warm ppo td3 widefuse widefusegemm ) & w1=$!
-    ( WARM_MEM=0.1 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo td3 widefuse ) & w2=$!
-    wait $w1 $w2  # the repeat studies may go on beside the next compiles
-    ( WARM_MEM=0.15 speed_warm wide64fuse ) &
-    ( WARM_MEM=0.15 SPEED_EXTRA="--no-deterministic-ops --autotune-cache /tmp/atc_bench" speed_warm ppo ) &
-    XLA_FLAGS=--xla_gpu_autotune_level=0 WARM_MEM=0.15 SPEED_EXTRA=--no-deterministic-ops speed_warm ppo widefuse
+# JOB=next21 (~20 min): is XLA's autotuner off (run.autotune false: next20 timed PPO-LPPO-adv 5.6 % slower than
+# autotuned, against 62 % with the deterministic ops) a route by which every method repeats its seed, and what do
+# the TD3 rows cost with it? next20 lost its repeat pairs to part A's parallel compiles (twelve arms, eight
+# processes: 13 minutes), so here nothing is warmed:
+# (A) studies/repeat_train through the config (--no-deterministic-ops --no-autotune, no XLA_FLAGS) of
+#     PPO-LPPO-adv (2 epochs) and TD3-LTD3-adv (fast preset, 5 epochs), 3 seeds each, beside widefuse5's
+#     training (widefuse's layout, 5 seeds, base 2000; then eval.py), at 0.15, 0.15 and 0.5 of the card;
+# (B) then each arm compiled and timed alone, most wanted first: with the autotuner off (at0/) PPO-LPPO-adv,
+#     widefuse, TD3-LTD3-adv in widefuse's layout (ltd3advwidefuse) and in the preset; the last two with the
+#     deterministic ops; then the preset's TD3-TD3 at0 and PPO-LPPO-adv with --autotune-cache (atc/).
+if [ "${JOB:-}" = next21 ]; then
+  ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) & ab=$!
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
+    T="python -m mjx_assist.studies.repeat_train --xla-flags=" U="--no-deterministic-ops --no-autotune"
+    ( $T --out $R/repeat_train_ppo_at0.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
+        --total-steps 102400 $U > $R/repeat_ppo_at0.log 2>&1; log "repeat_train ppo-lppo-adv at0 rc=$?" ) &
+    ( $T --out $R/repeat_train_ltd3adv_at0.jsonl -- --robot jaco --method td3-ltd3-adv --num-seeds 3 \
+        --total-steps 40960 $U > $R/repeat_ltd3adv_at0.log 2>&1; log "repeat_train td3-ltd3-adv at0 rc=$?" ) &
     wait )
-  ( jax_studies_setup
-    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8
-    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    speed ppo td3 widefuse
-    mkdir -p $R/nodet $R/at0
-    ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo td3 widefuse )
-    ( R=$R/at0 XLA_FLAGS=--xla_gpu_autotune_level=0 SPEED_EXTRA=--no-deterministic-ops speed ppo widefuse )
-    mkdir -p $R/atc; ( R=$R/atc SPEED_EXTRA="--no-deterministic-ops --autotune-cache /tmp/atc_bench" speed ppo )
-    speed widefusegemm wide64fuse
-    log "next20 timing done" )
-  log "next20 training widefuse5"
-  ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.8 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh
+  wait $ab
+  log "next21 timing"
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; mkdir -p $R/at0 $R/atc
+    ( R=$R/at0 SPEED_EXTRA="--no-deterministic-ops --no-autotune" speed ppo widefuse ltd3advwidefuse ltd3adv )
+    speed ltd3advwidefuse ltd3adv
+    ( R=$R/at0 SPEED_EXTRA="--no-deterministic-ops --no-autotune" speed td3 )
+    ( R=$R/atc SPEED_EXTRA="--no-deterministic-ops --autotune-cache /tmp/atc_bench" speed ppo )
+    log "next21 timing done" )
   touch $R/DONE
   exit 0
 fi

@@ -1,6 +1,6 @@
 """run.deterministic_ops: on a GPU every program of a run, and the evaluation's, is compiled with XLA's
-deterministic ops (a seed repeats across processes with them: next17), or with run.autotune_cache with its
-autotuning kept in a directory (next19); on a CPU none gets an option."""
+deterministic ops (a seed repeats across processes with them: next17), with XLA's autotuner off (run.autotune),
+or with run.autotune_cache with its autotuning kept in a directory (next19); on a CPU none gets an option."""
 
 from __future__ import annotations
 
@@ -82,12 +82,53 @@ def test_the_autotune_cache_reaches_every_program_on_a_gpu_without_the_determini
         bench_train.parse(["--autotune-cache", "d"])
 
 
+def test_autotuning_off_reaches_every_program_on_a_gpu_and_xla_knows_each_option(on_gpu, tmp_path):
+    """run.autotune false: every program compiled with XLA's autotuner off (next17: TD3-TD3 repeated; next20:
+    5.6 % slower than autotuned where the deterministic ops cost 62 %); refused beside the deterministic ops and
+    beside an autotune cache, in the config and both CLIs; set again on resume; a run stored before the field
+    reads as autotuned; the same run to the protocol."""
+    trainer = probe_trainer(deterministic_ops=False, autotune=False)
+    want = (("xla_gpu_autotune_level", 0),)
+    carry = jax.eval_shape(trainer._init, 0)
+    assert options(trainer.run, carry, np.int32(1)) == want
+    assert options(trainer._env_keys_jit, 0) == want
+    # each option's name and type as XLA reads them: a misspelt one fails this compile, on a CPU too
+    for args in ((True,), (False, str(tmp_path / "c")), (False, "", False)):
+        opts = compile_options.compiler_options(*args)
+        assert jax.jit(lambda x: x + 1, compiler_options=opts)(1.0) == 2.0, opts
+    with pytest.raises(ValueError, match="run.autotune false is a route"):
+        probe_trainer(autotune=False)  # deterministic_ops on (the default)
+    with pytest.raises(ValueError, match="run.autotune false turns the autotuner off"):
+        probe_trainer(deterministic_ops=False, autotune=False, autotune_cache=str(tmp_path / "c"))
+    train_cli = script("train")
+    parse = lambda *a: train_cli.parse([*a, "--run-dir", str(tmp_path / "x")])[0].run  # noqa: E731
+    assert parse("--no-deterministic-ops", "--no-autotune").autotune is False and parse().autotune is True
+    with pytest.raises(SystemExit):
+        parse("--no-autotune")
+    run = tmp_path / "old"
+    run.mkdir()
+    stored = TrainConfig.preset("fast", method="td3-td3", deterministic_ops=False, autotune=False)
+    (run / "config.json").write_text(stored.to_json())
+    resumed = lambda *a: train_cli.parse(["--resume", str(run), *a])[0].run  # noqa: E731
+    assert resumed().autotune is False and resumed("--autotune").autotune is True
+    both = resumed("--deterministic-ops", "--autotune")  # together, though each alone contradicts the other
+    assert both.deterministic_ops and both.autotune
+    assert same_run(stored, stored.with_run(autotune=True, deterministic_ops=True))
+    before = json.loads(TrainConfig.preset("fast", method="td3-td3").to_json())
+    del before["run"]["autotune"]
+    assert TrainConfig.from_json(json.dumps(before)).run.autotune is True
+    assert bench_train.parse(["--no-deterministic-ops", "--no-autotune"])[0].autotune is False
+    with pytest.raises(SystemExit):
+        bench_train.parse(["--no-autotune"])
+
+
 def test_a_cpu_gets_no_option():
     # the default (deterministic_ops on) changes nothing on a CPU: no other program, no other cache key
     assert jax.default_backend() == "cpu"
     trainer = probe_trainer()
     assert trainer.cfg.run.deterministic_ops and trainer.compiler_options is None
     assert compile_options.compiler_options(False, "/nonexistent/at") is None  # nor the autotune cache's
+    assert compile_options.compiler_options(False, "", False) is None  # nor autotuning off
     assert options(trainer._env_keys_jit, 0) == ()
 
 

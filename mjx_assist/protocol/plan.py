@@ -103,10 +103,10 @@ def plan_runs(spec: ProtocolSpec, base: TrainConfig) -> list[PlannedRun]:
 
 
 # run fields that do not change what a run computes: where it is, how it is sharded, how often it is saved,
-# and which GPU kernels it ran (deterministic or autotuned, their choices kept or not: float rounding only, as
-# sharding changes)
+# and which GPU kernels it ran (deterministic, untuned or autotuned, their choices kept or not: float rounding
+# only, as sharding changes)
 _IGNORED = ("run_dir", "devices", "keep_checkpoints", "checkpoint_every", "full_checkpoint_every",
-            "deterministic_ops", "autotune_cache")
+            "deterministic_ops", "autotune", "autotune_cache")
 
 
 def same_run(stored: TrainConfig, wanted: TrainConfig) -> bool:

@@ -46,13 +46,14 @@ STARTS = ("staggered", "lockstep")
 
 
 def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1, td3=None,
-            env=None, warp_deterministic=False, warp_graph="", deterministic_ops=True, autotune_cache=""):
+            env=None, warp_deterministic=False, warp_graph="", deterministic_ops=True, autotune_cache="",
+            autotune=True):
     """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
     `env`: another env than the robot's (the tests' probe task); `warp_deterministic`, `warp_graph`:
-    env.warp_deterministic and env.warp_graph for the Warp runs; `deterministic_ops`, `autotune_cache`:
-    run.deterministic_ops and run.autotune_cache."""
+    env.warp_deterministic and env.warp_graph for the Warp runs; `deterministic_ops`, `autotune_cache`,
+    `autotune`: run.deterministic_ops, run.autotune_cache and run.autotune."""
     cfg = timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts, impl, num_seeds, td3,
-                       warp_deterministic, warp_graph, deterministic_ops, autotune_cache)
+                       warp_deterministic, warp_graph, deterministic_ops, autotune_cache, autotune)
     trainer = make_trainer(cfg, env)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
@@ -61,10 +62,11 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
 
 
 def timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1,
-                 td3=None, warp_deterministic=False, warp_graph="", deterministic_ops=True, autotune_cache=""):
+                 td3=None, warp_deterministic=False, warp_graph="", deterministic_ops=True, autotune_cache="",
+                 autotune=True):
     """The TrainConfig that `prepare` times (its arguments)."""
     run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds,
-           "deterministic_ops": deterministic_ops, "autotune_cache": autotune_cache}
+           "deterministic_ops": deterministic_ops, "autotune_cache": autotune_cache, "autotune": autotune}
     if num_envs:
         run["num_envs"] = num_envs
     if starts:
@@ -163,6 +165,8 @@ def parse(argv=None):
                    help="run.deterministic_ops: on a GPU, XLA's deterministic kernels (default, as train.py)")
     p.add_argument("--autotune-cache", metavar="DIR", default="", help="run.autotune_cache (with "
                    "--no-deterministic-ops): XLA's autotuner keeps its choices in DIR, and a later process reads them")
+    p.add_argument("--autotune", action=argparse.BooleanOptionalAction, default=True, help="run.autotune "
+                   "(--no-autotune with --no-deterministic-ops: XLA's default kernels, its autotuner off)")
     p.add_argument("--profile", metavar="DIR", help="trace one more call under DIR and add where its time went")
     p.add_argument("--out", help="append JSON lines here")
     args = p.parse_args(argv)
@@ -173,8 +177,9 @@ def parse(argv=None):
                 p.error(f"unknown {flag} {v!r}; valid: {', '.join(valid)}")
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
-    try:  # the config's own check of the two, before any arm compiles (each arm makes its config later)
-        TrainConfig().with_run(deterministic_ops=args.deterministic_ops, autotune_cache=args.autotune_cache)
+    try:  # the config's own check of the kernels, before any arm compiles (each arm makes its config later)
+        TrainConfig().with_run(deterministic_ops=args.deterministic_ops, autotune_cache=args.autotune_cache,
+                               autotune=args.autotune)
     except ValueError as e:
         p.error(str(e))
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
@@ -203,7 +208,7 @@ def main(argv=None):
                                                   warp_deterministic=args.warp_deterministic,
                                                   warp_graph=args.warp_graph,
                                                   deterministic_ops=args.deterministic_ops,
-                                                  autotune_cache=args.autotune_cache)
+                                                  autotune_cache=args.autotune_cache, autotune=args.autotune)
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None
@@ -228,7 +233,7 @@ def main(argv=None):
                                     "warp_graph": cfg.env.warp_graph,
                                     "xla_flags": os.environ.get("XLA_FLAGS", ""),
                                     "deterministic_ops": cfg.run.deterministic_ops,
-                                    "autotune_cache": cfg.run.autotune_cache,
+                                    "autotune_cache": cfg.run.autotune_cache, "autotune": cfg.run.autotune,
                                     "matmul_precision": jax.config.jax_default_matmul_precision,
                                     "td3_matmul_precision": cfg.td3.matmul_precision
                                     if METHODS[method].off_policy else None,

@@ -64,8 +64,10 @@ class TrainerBase:
         self.rollout = make_rollout(self.wrapped, self._actors(), self.sample_latents, self.num_seeds,
                                     cfg.run.steps_per_env, self.terms, ends_per_step)
         self.mesh = sharding.make_mesh(cfg.run.devices)
-        # every program of the run, so that a seed repeats on a GPU (run.deterministic_ops, run.autotune_cache)
-        self.compiler_options = compiler_options(cfg.run.deterministic_ops, cfg.run.autotune_cache)
+        # every program of the run, so that a seed repeats on a GPU (run.deterministic_ops, run.autotune,
+        # run.autotune_cache)
+        self.compiler_options = compiler_options(cfg.run.deterministic_ops, cfg.run.autotune_cache,
+                                                 cfg.run.autotune)
         jit = functools.partial(jax.jit, compiler_options=self.compiler_options)
         self._reset = jit(jax.vmap(self.env.reset))
         self._env_keys_jit = jit(self._env_keys)
