@@ -27,8 +27,7 @@ from mjx_assist.training.run_log import ProgressBar
 STARTS = ("staggered", "lockstep")
 TD3_FLAGS = ("batch_size", "update_ratio", "polyak", "average_polyak", "start_steps", "update_after", "replay_size",
              "pi_lr", "q_lr", "info_every", "info_lr", "matmul_precision",
-             "compute_dtype", "update_unroll", "stacked_critics", "fused_agents", "gemm_bias_grads",
-             "predraw")
+             "compute_dtype", "update_unroll", "stacked_critics", "fused_agents", "gemm_bias_grads")
 LTD3_FLAGS = ("info_every", "info_lr")
 
 
@@ -74,8 +73,6 @@ def parse(argv=None):
                      "one program over zero-padded networks (fewer kernels on a GPU; the same updates to rounding)")
     td3.add_argument("--stacked-critics", action=argparse.BooleanOptionalAction, help="the twin critics as one network "
                      "over stacked parameters (fewer kernels on a GPU; the same updates to float rounding)")
-    td3.add_argument("--predraw", action=argparse.BooleanOptionalAction, help="an epoch's random draws for its "
-                     "updates made at once before the update loop (no RNG kernels in it; the same draws)")
     td3.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction, help="bias gradients as matrix "
                      "products instead of reductions (faster on a GPU?; the same updates to float rounding)")
     td3.add_argument("--matmul-precision", help="float32 matrix products of the gradient updates: float32, "

@@ -199,14 +199,6 @@ class TD3Config:
     to the caregiver as zeros), which zero inputs and outputs keep at zero (agents/fused.py), so each update
     step runs one set of kernels instead of two, for a GPU where the updates wait on kernel launches
     (docs/benchmarks.md). The same updates to float rounding (tests/test_td3.py)."""
-    predraw: bool = False
-    """An epoch's random draws for its updates made at once before the update scan, which then reads each
-    update's slice: every update's batch slots and target smoothing noise, and (LTD3) the information batches
-    of the epoch's information steps only, gathered beforehand and read inside the step's branch (drawn
-    otherwise at every update, used at one in info_every). The same draws from the same keys, so the same
-    updates, with no random-number kernels and no information-batch gathers inside the loop, for a GPU where
-    the updates wait on kernel launches (docs/benchmarks.md). Costs the draws' memory: for 128 updates of
-    4 096 with 3 seeds, under 60 MB per agent (Jaco), and about 80 MB per agent of information batches."""
     gemm_bias_grads: bool = False
     """Every layer's bias gradient (a sum over the batch) as a matrix product with ones instead of a reduction:
     on a GPU, XLA's column reductions over a batch of 4 096 were a third of a TD3 update's kernel time
@@ -471,8 +463,9 @@ _BEFORE_FIELD = {"ppo": {"init": "flax", "pi_out_scale": 1.0},
                  "run": {"stagger_starts": False, "deterministic_ops": False}}
 # Fields since removed, and the value at which a config that has one means what it means now (docs/benchmarks.md):
 # td3.concurrent_updates ran an epoch's updates on a second GPU stream, which XLA did not overlap with the rollout
-# (next19); td3.packed_info carried LTD3's information-step branch as one vector, no faster (next16)
-_REMOVED = {"td3": {"concurrent_updates": False, "packed_info": False}}
+# (next19); td3.packed_info carried LTD3's information-step branch as one vector, no faster (next16); td3.predraw
+# drew an epoch's update batches before the update loop, 0.1-0.4 % off an epoch (next15)
+_REMOVED = {"td3": {"concurrent_updates": False, "packed_info": False, "predraw": False}}
 
 
 def _merge_td3(base: TD3Config, override) -> TD3Config:

@@ -99,11 +99,9 @@ speed() {
         --fused-agents > $R/bench_train_wide80fuse.log 2>&1 ;;
       ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3advw64fuse.log 2>&1 ;;
-      # JOB=next15: the rows' PPO pairs and wide64fuse's layout for each TD3 row, each with td3.predraw too (the
-      # epoch's draws for its updates made before the update loop: the same draws, no RNG kernels inside it)
+      # JOB=next15: the rows' PPO pairs and wide64fuse's layout for each TD3 row (its arms with td3.predraw, the
+      # epoch's draws for its updates made before the update loop, went with the switch: 0.1-0.4 % off an epoch)
       ppolppo) $B --method ppo-lppo > $R/bench_train_ppolppo.log 2>&1 ;;
-      wide64fusepre) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
-        --fused-agents --predraw > $R/bench_train_wide64fusepre.log 2>&1 ;;
       # wide64fuse with the update scan's loop and branches in CUDA graphs too, and with no CUDA graphs: in its
       # profile (docs/bench/h100_profile_predraw_20261224) a kernel taken out saved 2.9 us of the 7.4 us that the
       # updates wait per kernel, so most of their wait may be per loop step (a graph's launch or update)
@@ -114,11 +112,6 @@ speed() {
         --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 --fused-agents > $R/bench_train_wide64fusenocmd.log 2>&1 ;;
       ltd3w64fuse) $B --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.015625 \
         --fused-agents --average-polyak 0.9984 > $R/bench_train_ltd3w64fuse.log 2>&1 ;;
-      ltd3w64fusepre) $B --method td3-ltd3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
-        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw > $R/bench_train_ltd3w64fusepre.log 2>&1 ;;
-      ltd3advw64fusepre) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
-        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw \
-        > $R/bench_train_ltd3advw64fusepre.log 2>&1 ;;
       # (next16's ltd3advpack and ltd3pack arms timed td3.packed_info, dropped after them: docs/benchmarks.md)
       ltd3) $B --method td3-ltd3 > $R/bench_train_ltd3.log 2>&1 ;;
       # wide64 and wide64b16k with the twin critics stacked (td3.stacked_critics): fewer matrix products per update
@@ -205,14 +198,10 @@ profiles() {
       wide64stack) $B $W --stacked-critics --profile $T/wide64stack > $R/bench_profile_wide64stack.log 2>&1 ;;
       # both agents' updates in one program (td3.fused_agents): half the update kernels, and less idle?
       wide64fuse) $B $W --fused-agents --profile $T/wide64fuse > $R/bench_profile_wide64fuse.log 2>&1 ;;
-      # the fused update's kernels with td3.predraw (2026-12-24, beside wide64fuse), and TD3-LTD3-adv's with and without
-      wide64fusepre) $B $W --fused-agents --predraw --profile $T/wide64fusepre > $R/bench_profile_wide64fusepre.log 2>&1 ;;
+      # TD3-LTD3-adv's fused update (its twin with td3.predraw went with the switch)
       ltd3advw64fuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --profile $T/ltd3advw64fuse \
         > $R/bench_profile_ltd3advw64fuse.log 2>&1 ;;
-      ltd3advw64fusepre) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
-        --update-ratio 0.015625 --fused-agents --average-polyak 0.9984 --predraw --profile $T/ltd3advw64fusepre \
-        > $R/bench_profile_ltd3advw64fusepre.log 2>&1 ;;
       # the update scan unrolled 4 steps per loop iteration (td3.update_unroll): fewer host round trips
       wide64u4) $B $W --update-unroll 4 --profile $T/wide64u4 > $R/bench_profile_wide64u4.log 2>&1 ;;
       wide64warpu4) $B $W --impl warp --update-unroll 4 --profile $T/wide64warpu4 \
@@ -522,8 +511,8 @@ case "${JOB:-}" in next13|next14|next15)
   case $JOB in
     next13) EA="ppo ppoppo wide64 wide64fuse wide64fusegemm ltd3adve8kfuse" FA="wide64fuse ltd3w64fuse ltd3adve8kfuse" ;;
     next14) EA="ppo ppoppo wide96fuse wide80fuse ltd3advw64fuse" FA="ltd3advw64fuse wide96fuse wide80fuse" ;;
-    next15) EA="ppo wide64fuse wide64fusepre ltd3advw64fuse ltd3advw64fusepre ppoppo" FA="ltd3w64fuse2 wide64fuse2"
-      PA="ltd3advw64fuse ltd3advw64fusepre" LA="ppolppo ltd3w64fuse wide64fusecmd wide64fusenocmd" ;;
+    next15) EA="ppo wide64fuse ltd3advw64fuse ppoppo" FA="ltd3w64fuse2 wide64fuse2"  # its predraw arms: gone
+      PA="ltd3advw64fuse" LA="ppolppo ltd3w64fuse wide64fusecmd wide64fusenocmd" ;;
   esac
   EA=${E_ARMS:-$EA}
   [ $JOB = next15 ] && : "${AB_MEM:=0.4}" "${WARM_MEM:=0.08}"

@@ -117,8 +117,3 @@ def test_every_timed_arm_of_the_gpu_jobs_parses_and_times_the_run_it_is_named_af
         (a, td3), (b, td3_b) = parsed[fused], parsed[fused.removesuffix("fuse")]
         assert td3 == {**td3_b, "fused_agents": True}, fused
         assert (a.num_envs, a.steps_per_env, a.method) == (b.num_envs, b.steps_per_env, b.method), fused
-    # a predraw arm times its twin's run with the epoch's draws made before the update loop, nothing else changed
-    for pre in ("wide64fusepre", "ltd3w64fusepre", "ltd3advw64fusepre"):
-        (a, td3), (b, td3_b) = parsed[pre], parsed[pre.removesuffix("pre")]
-        assert td3 == {**td3_b, "predraw": True}, pre
-        assert (a.num_envs, a.steps_per_env, a.method) == (b.num_envs, b.steps_per_env, b.method), pre

@@ -559,45 +559,18 @@ def _assert_same_training(run, other):
         np.testing.assert_allclose(m[k], m_o[k], rtol=1e-4, atol=1e-5, err_msg=k)
 
 
-@pytest.mark.parametrize("method,fused", [("td3-td3", False), ("td3-ltd3", False), ("td3-ltd3-adv", True)])
-def test_predrawn_updates_are_the_updates_that_draw_their_own(tmp_path, method, fused):
-    """td3.predraw: an epoch's draws for its updates (batch slots and smoothing noise for every update, the
-    information batches for its information steps only, gathered beforehand) made before the update scan train
-    what the updates drawing their own train (each from its update's key: the same parameters, optimiser
-    states, targets and metrics after 4 epochs of updates, to float rounding, with information steps at other
-    places in each epoch: 40 updates an epoch, one step every 3rd), and the scan's body then holds no
-    random-number generation."""
-    runs = {}
-    for predraw in (False, True):
-        _, trainer, carry, loop = _update_scan_trainer(tmp_path, f"predraw{predraw}", method, predraw=predraw,
-                                                       fused_agents=fused)
-        body = loop.params["jaxpr"].jaxpr
-        random = {p for p in _primitive_names(body) if "random" in p or "threefry" in p}
-        assert bool(random) != predraw, random
-        carry, m = trainer.run(carry, 4)
-        runs[predraw] = (carry.agents, m)
-    (agents, m), (agents_p, m_p) = runs[False], runs[True]
-    assert float(m["train/robot/updates"][-1, 0]) > 0 and float(m["train/robot/pi_steps"][-1, 0]) > 0
-    if method != "td3-td3":  # of updates 120-159 (the 4th epoch's), 14 are multiples of 3; epochs 2 and 3 had
-        assert float(m_p["train/human/info_steps"][-1, 0]) == 14  # 13, their first at offsets 2 and 1
-    _assert_same_training((agents, m), (agents_p, m_p))
-    cli = script("train")
-    assert cli.parse(["--method", "td3-td3", "--predraw", "--run-dir", "/tmp/x"])[0].td3.predraw
-    assert not cli.parse(["--method", "td3-td3", "--run-dir", "/tmp/x"])[0].td3.predraw
-
-
 def test_information_steps_at_fixed_places_make_the_same_updates_without_a_branch(tmp_path):
     """td3.branchless_info: with an epoch's updates a multiple of lcm(policy_delay, info_every) (48 of 6 here), the
     scan steps through 6 updates at a time with the information steps at fixed places and no branch left in its
-    body, and trains what the branch trains (4 epochs of fused, predrawn TD3-LTD3-adv: the same parameters,
+    body, and trains what the branch trains (4 epochs of fused TD3-LTD3-adv: the same parameters,
     optimiser states, targets and metrics to float rounding, 16 information steps an epoch); at 40 updates an
     epoch the branch stays. (Unfused, test_branchless_delay_makes_the_same_updates_without_the_branch trains it.)"""
-    method, fused, predraw = "td3-ltd3-adv", True, True
+    method, fused = "td3-ltd3-adv", True
     runs = {}
     for branchless in (False, True):
         cfg, trainer, carry, loop = _update_scan_trainer(tmp_path, f"info{branchless}", method, update_ratio=0.3,
                                                          branchless_info=branchless, fused_agents=fused,
-                                                         predraw=predraw, scan_steps=48 // (6 if branchless else 2))
+                                                         scan_steps=48 // (6 if branchless else 2))
         assert cfg.updates_per_epoch == 48
         conds = [e for e in _equations(loop.params["jaxpr"].jaxpr) if e.primitive.name == "cond"]
         assert len(conds) == (0 if branchless else cfg.td3.policy_delay)
@@ -860,7 +833,7 @@ def test_full_checkpoint_cadence_config_and_flag(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------------ a removed field in a stored config
-@pytest.mark.parametrize("field", ["concurrent_updates", "packed_info"])
+@pytest.mark.parametrize("field", ["concurrent_updates", "packed_info", "predraw"])
 def test_a_run_written_with_a_removed_switch_off_still_reads_and_one_with_it_on_says_why_not(tmp_path, field):
     """td3.concurrent_updates and td3.packed_info (2026-12-25, dropped after the GPU timed them no faster): a
     config.json that holds one at False is the run it was; one that held it True gets a one-line error naming

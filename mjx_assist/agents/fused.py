@@ -112,16 +112,12 @@ class FusedUpdate:
         """One agent's batch (leaves [..., width]) padded to the fused widths."""
         return {k: _fit(v, self._widths[k], -1) if k in self._widths else v for k, v in batch.items()}
 
-    def __call__(self, stacked: TD3State, batches: dict, count, actor, stacked_info=None, info_index=None,
-                 info=None):
-        """One update of the stacked state on {agent: (batch, info batch) [S, N, ...]} padded (`pad`); or, with
-        `stacked_info` (both agents' padded information batches drawn beforehand, [A, S, K, N, ...]), on
-        {agent: batch} and row `info_index` of those (TD3Learner.update's). Returns the state and {agent:
-        metrics [S]} (an agent without a latent reports no information step); `info`: TD3Learner.update's."""
+    def __call__(self, stacked: TD3State, batches: dict, count, actor, info=None):
+        """One update of the stacked state on {agent: (batch, info batch) [S, N, ...]} padded (`pad`). Returns the
+        state and {agent: metrics [S]} (an agent without a latent reports no information step); `actor`, `info`:
+        TD3Learner.update's."""
         both = jax.tree.map(lambda *x: jnp.stack(x), *(batches[a] for a in self.agents))
-        if stacked_info is not None:
-            both = (both, stacked_info)
-        one = lambda s, b: self.padded.update(s, b[0], b[1], None, count, actor, info_index, info)  # noqa: E731
+        one = lambda s, b: self.padded.update(s, b[0], b[1], None, count, actor, info)  # noqa: E731
         stacked, m = jax.vmap(jax.vmap(one))(stacked, both)
         out = {}
         for i, a in enumerate(self.agents):

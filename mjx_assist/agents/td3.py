@@ -147,11 +147,9 @@ class TD3Learner:
 
     # ---------------------------------------------------------------------------------------------- update
     def update(self, state: TD3State, batch: dict, info_batch: dict, key, count,
-               actor: bool | None = None, info_index=None, info: bool | None = None) -> tuple[TD3State, dict]:
+               actor: bool | None = None, info: bool | None = None) -> tuple[TD3State, dict]:
         """Gradient update number `count` (0, 1, ...; the same for every seed) on a batch of transitions;
-        `info_batch` feeds LTD3's information step (with `info_index`, its leaves have a leading axis of batches
-        drawn beforehand and the step reads row `info_index`, inside its branch: an update without the step reads
-        none). `actor`: whether this update makes the delayed actor step,
+        `info_batch` feeds LTD3's information step. `actor`: whether this update makes the delayed actor step,
         when the caller knows it from the update's place (no branch in the program); None: decided from
         `count` by a branch; `info` the same for LTD3's information step. Returns the new state and this update's
         metrics (an actor or information step that did not run reports zero loss and a zero step flag)."""
@@ -186,8 +184,7 @@ class TD3Learner:
         if self.latent_dim:
             def info_step(operand):  # the actor's and posterior's parameters and their Adam state
                 part, opt_info = operand
-                rows = info_batch if info_index is None else jax.tree.map(lambda x: x[info_index], info_batch)
-                (loss, m), grads = jax.value_and_grad(self.info_loss, has_aux=True)(part, target["q"], rows)
+                (loss, m), grads = jax.value_and_grad(self.info_loss, has_aux=True)(part, target["q"], info_batch)
                 return _step(self.opt["info"], grads, part, opt_info), (loss, m["info_mse"])
 
             skip = lambda o: (o, (jnp.zeros(()), jnp.zeros(())))  # noqa: E731

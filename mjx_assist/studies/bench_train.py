@@ -151,8 +151,6 @@ def parse(argv=None):
                    "networks); default: the preset's (unfused)")
     p.add_argument("--gemm-bias-grads", action=argparse.BooleanOptionalAction,
                    help="TD3 methods: td3.gemm_bias_grads (bias gradients as matrix products instead of reductions)")
-    p.add_argument("--predraw", action=argparse.BooleanOptionalAction,
-                   help="TD3 methods: td3.predraw (an epoch's draws for its updates made before the update loop)")
     p.add_argument("--branch-delay", action="store_true", help="TD3 methods: td3.branchless_delay false (a "
                    "branch on the update count picks the actor's steps, to time against the default)")
     p.add_argument("--branch-info", action="store_true", help="TD3 methods: td3.branchless_info false (LTD3's "
@@ -190,8 +188,7 @@ def parse(argv=None):
                              ("update_unroll", args.update_unroll),
                              ("stacked_critics", args.stacked_critics),
                              ("fused_agents", args.fused_agents),
-                             ("gemm_bias_grads", args.gemm_bias_grads),
-                             ("predraw", args.predraw))
+                             ("gemm_bias_grads", args.gemm_bias_grads))
            if v is not None}
     return args, td3
 
@@ -248,8 +245,6 @@ def main(argv=None):
                                     "td3_fused_agents": cfg.td3.fused_agents
                                     if METHODS[method].off_policy else None,
                                     "td3_gemm_bias_grads": cfg.td3.gemm_bias_grads
-                                    if METHODS[method].off_policy else None,
-                                    "td3_predraw": cfg.td3.predraw
                                     if METHODS[method].off_policy else None,
                                     "td3_branchless_info": cfg.td3.branchless_info
                                     if METHODS[method].off_policy else None}) + "\n")

@@ -140,67 +140,33 @@ class OffPolicyTrainer(TrainerBase):
         def take_info(agent, slots):
             return jax.vmap(replay.take)(buffers[agent], slots)
 
-        # td3.predraw: every update's draws of the epoch made at once before the scan, which reads its step's
-        # slice (the same draws: each from its update's own key); the information batches are drawn and gathered
-        # beforehand for the epoch's information steps only (update i takes one when first + i is a multiple of
-        # info_every), and a step reads its row inside its branch. Else each update draws and gathers its own.
-        predraw = self.cfg.td3.predraw
-        every = self.cfg.td3.info_every
-        steps_info = -(-n // every)  # the most information steps an epoch of n updates can hold
-        info_first = (-first) % every  # the epoch's first update with one
-
-        def pregathered_info():
-            """{agent: information batches [S, K, N, ...]} of the epoch's K possible information steps, in order;
-            fused: both agents' padded and stacked [A, S, K, N, ...]."""
-            slots = jax.vmap(info_slots)(info_first + every * jnp.arange(steps_info))  # {agent: [K, S, N]}
-            out = {a: jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), jax.vmap(lambda s, a=a: take_info(a, s))(slots[a]))
-                   for a in slots}
-            if fused and out:
-                return jax.tree.map(lambda *x: jnp.stack(x), *(fused.fit(out[a]) for a in AGENTS))
-            return out
-
-        def one_update(states, i, actor, drawn, info, info_step=None):
-            """Update i (first + i overall) of both agents from its draws (None: drawn here) and the epoch's
-            gathered information batches (None: drawn here too); `actor`, `info_step`: whether it makes the actor's
-            and the information step, where its place tells (None: a branch on the count decides)."""
-            drawn = main_draws(i) if drawn is None else drawn
+        def one_update(states, i, actor, info_step=None):
+            """Update i (first + i overall) of both agents; `actor`, `info_step`: whether it makes the actor's and
+            the information step, where its place tells (None: a branch on the count decides)."""
+            drawn = main_draws(i)
             batches = {a: take_main(a, *drawn[a]) for a in AGENTS}
-            # infos: each agent's information batch for this update (an agent without the step gets its own batch,
-            # which it does not read); None where the epoch's were gathered beforehand (`info`), read at `index`
-            infos = index = None
-            if info_step is False:  # no information step: the batches stand in, unread
-                infos = batches
-            elif info is None:
-                slots = info_slots(i)
-                infos = {a: take_info(a, slots[a]) if informed[a] else batches[a] for a in AGENTS}
-            elif not info:  # no agent takes the step
+            # each agent's information batch (an agent without the step gets its own batch, which it does not read)
+            if info_step is False:  # no information step at this place: the batches stand in, unread
                 infos = batches
             else:
-                index = jnp.clip((i - info_first) // every, 0, steps_info - 1)
+                info_at = info_slots(i)
+                infos = {a: take_info(a, info_at[a]) if informed[a] else batches[a] for a in AGENTS}
             if fused:  # states: both agents' padded and stacked (fused.py)
-                if infos is not None:
-                    return fused(states, {a: fused.pad(batches[a], infos[a]) for a in AGENTS}, first + i, actor,
-                                 info=info_step)
-                main = {a: fused.fit(batches[a]) for a in AGENTS}
-                return fused(states, main, first + i, actor, stacked_info=info, info_index=index, info=info_step)
+                return fused(states, {a: fused.pad(batches[a], infos[a]) for a in AGENTS}, first + i, actor,
+                             info=info_step)
             out = {}
             for agent in AGENTS:
                 lrn = self.learners[agent]
-                ib, at = ((infos[agent], None) if infos is not None else
-                          (info[agent], index) if informed[agent] else (batches[agent], None))
-                out[agent] = jax.vmap(lambda s, b, x, at=at, lrn=lrn: lrn.update(s, b, x, None, first + i, actor, at,
-                                                                                 info_step))(
-                    states[agent], batches[agent], ib)
+                out[agent] = jax.vmap(lambda s, b, x, lrn=lrn: lrn.update(s, b, x, None, first + i, actor,
+                                                                           info_step))(
+                    states[agent], batches[agent], infos[agent])
             return {a: out[a][0] for a in AGENTS}, {a: out[a][1] for a in AGENTS}
 
-        def body(carry, x, info):
+        def body(carry, j):
             states, sums = carry
-            j, drawn = x
             for offset in range(period):  # updates j * period + offset
-                step = None if not predraw else jax.tree.map(lambda d: d[offset], drawn)
                 actor = offset % delay == 0 if static_actor and period > 1 else None
-                states, m = one_update(states, j * period + offset, actor, step, info,
-                                       offset % every == 0 if static_info else None)
+                states, m = one_update(states, j * period + offset, actor, offset % every == 0 if static_info else None)
                 sums = jax.tree.map(jnp.add, sums, m)
             return (states, sums), None
 
@@ -222,14 +188,8 @@ class OffPolicyTrainer(TrainerBase):
             with jax.default_matmul_precision(precision) if precision else contextlib.nullcontext():
                 carried = fused.stack(states) if fused else states
                 zero = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), jax.eval_shape(
-                    lambda c: one_update(c, 0, True if period > 1 else None, None, None)[1], carried))
-                steps = jnp.arange(n // period)
-                drawn = info = None
-                if predraw:  # [n, ...] -> [n / period, period, ...], in update order
-                    drawn = jax.tree.map(lambda d: d.reshape((n // period, period) + d.shape[1:]),
-                                         jax.vmap(main_draws)(jnp.arange(n)))
-                    info = pregathered_info()
-                (carried, sums), _ = jax.lax.scan(lambda c, x: body(c, x, info), (carried, zero), (steps, drawn),
+                    lambda c: one_update(c, 0, True if period > 1 else None)[1], carried))
+                (carried, sums), _ = jax.lax.scan(body, (carried, zero), jnp.arange(n // period),
                                                   unroll=max(1, min(self.cfg.td3.update_unroll, n // period)))
                 states = fused.unstack(carried) if fused else carried
             return states, {a: summary(m) for a, m in sums.items()}
