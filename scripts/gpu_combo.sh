@@ -536,16 +536,18 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
-# JOB=next21 (~20 min): is XLA's autotuner off (run.autotune false: next20 timed PPO-LPPO-adv 5.6 % slower than
-# autotuned, against 62 % with the deterministic ops) a route by which every method repeats its seed, and what do
-# the TD3 rows cost with it? next20 lost its repeat pairs to part A's parallel compiles (twelve arms, eight
-# processes: 13 minutes), so here nothing is warmed:
+# JOB=next21 (~25 min): what MJX's scatters cost with the deterministic ops, and whether XLA's autotuner off
+# (run.autotune false: next20 timed PPO-LPPO-adv 5.6 % slower than autotuned, against 62 % with the ops) is a
+# route by which every method repeats its seed. next20 lost its repeat pairs to part A's parallel compiles
+# (twelve arms, eight processes: 13 minutes), so here nothing is warmed:
 # (A) studies/repeat_train through the config (--no-deterministic-ops --no-autotune, no XLA_FLAGS) of
 #     PPO-LPPO-adv (2 epochs) and TD3-LTD3-adv (fast preset, 5 epochs), 3 seeds each, beside widefuse5's
 #     training (widefuse's layout, 5 seeds, base 2000; then eval.py), at 0.15, 0.15 and 0.5 of the card;
-# (B) then each arm compiled and timed alone, most wanted first: with the autotuner off (at0/) PPO-LPPO-adv,
-#     widefuse, TD3-LTD3-adv in widefuse's layout (ltd3advwidefuse) and in the preset; the last two with the
-#     deterministic ops; then the preset's TD3-TD3 at0 and PPO-LPPO-adv with --autotune-cache (atc/).
+# (B) then each arm compiled and timed alone, most wanted first: PPO-LPPO-adv and widefuse with the
+#     deterministic ops, with envs/mjx_patch.py's scatter-free segment sums and quaternions (the default since
+#     2026-12-25) and without them (sf0/, MJX_ASSIST_SCATTER_FREE=0: the programs next20 timed); with the
+#     autotuner off (at0/) PPO-LPPO-adv and widefuse; TD3-LTD3-adv in widefuse's layout (ltd3advwidefuse) with
+#     the ops and at0; PPO-LPPO-adv autotuned (nodet/); TD3-LTD3-adv's preset with the ops.
 if [ "${JOB:-}" = next21 ]; then
   ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) & ab=$!
   ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
@@ -557,11 +559,16 @@ if [ "${JOB:-}" = next21 ]; then
     wait )
   wait $ab
   log "next21 timing"
-  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; mkdir -p $R/at0 $R/atc
-    ( R=$R/at0 SPEED_EXTRA="--no-deterministic-ops --no-autotune" speed ppo widefuse ltd3advwidefuse ltd3adv )
-    speed ltd3advwidefuse ltd3adv
-    ( R=$R/at0 SPEED_EXTRA="--no-deterministic-ops --no-autotune" speed td3 )
-    ( R=$R/atc SPEED_EXTRA="--no-deterministic-ops --autotune-cache /tmp/atc_bench" speed ppo )
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; mkdir -p $R/sf0 $R/at0 $R/nodet
+    A="--no-deterministic-ops --no-autotune"
+    for arm in ppo widefuse; do
+      speed $arm; ( export MJX_ASSIST_SCATTER_FREE=0; R=$R/sf0 speed $arm )
+    done
+    ( R=$R/at0 SPEED_EXTRA="$A" speed ppo widefuse )
+    speed ltd3advwidefuse
+    ( R=$R/at0 SPEED_EXTRA="$A" speed ltd3advwidefuse )
+    ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo )
+    speed ltd3adv
     log "next21 timing done" )
   touch $R/DONE
   exit 0

@@ -212,9 +212,11 @@ class FeedingEnv:
         )
 
         d = self._data0
-        qpos = d.qpos.at[self.r_qadr].set(self.bank["arm_q"][idx]).at[self.h_qadr].set(q_h)
+        # numpy indices, each once: a scatter XLA knows is unique (mjx_patch.py says why that matters on a GPU)
+        qpos = (d.qpos.at[self.r_qadr].set(self.bank["arm_q"][idx], unique_indices=True)
+                .at[self.h_qadr].set(q_h, unique_indices=True))
         food = self.bank["food_qpos"][idx]
-        qpos = qpos.at[self.food_qadr[:, None] + np.arange(7)].set(food)
+        qpos = qpos.at[self.food_qadr[:, None] + np.arange(7)].set(food, unique_indices=True)
         d = d.replace(qpos=qpos, qvel=jnp.zeros_like(d.qvel))
         info = {
             "step": jnp.zeros((), jnp.int32),
@@ -270,7 +272,8 @@ class FeedingEnv:
                 control.servo_torque(target, d.qpos[qadr], d.qvel[dof], full[np.ix_(dof, dof)], bias[dof], self.dt)
                 for target, qadr, dof in ((target_r, self.r_qadr, self.r_dof), (target_h, self.h_qadr, self.h_dof))
             )
-            d = d.replace(ctrl=d.ctrl.at[self.act_r].set(tau_r).at[self.act_h].set(tau_h))
+            d = d.replace(ctrl=d.ctrl.at[self.act_r].set(tau_r, unique_indices=True)
+                          .at[self.act_h].set(tau_h, unique_indices=True))
             d = mjx.step(m, d)
             lost = self.physics.overflow(d)
             d = self._clamp_joints(d, h_lo, h_hi)
@@ -354,8 +357,8 @@ class FeedingEnv:
         for qadr, dof, lo, hi in ((self.r_qadr, self.r_dof, self.r_lo, self.r_hi), (self.h_qadr, self.h_dof, h_lo, h_hi)):
             q = qpos[qadr]
             out = (q < lo) | (q > hi)
-            qpos = qpos.at[qadr].set(jnp.clip(q, lo, hi))
-            qvel = qvel.at[dof].set(jnp.where(out, 0.0, qvel[dof]))
+            qpos = qpos.at[qadr].set(jnp.clip(q, lo, hi), unique_indices=True)  # numpy indices, each once
+            qvel = qvel.at[dof].set(jnp.where(out, 0.0, qvel[dof]), unique_indices=True)
         return d.replace(qpos=qpos, qvel=qvel)
 
     def _touching_person(self, m, d):
@@ -397,8 +400,8 @@ class FeedingEnv:
         far = jax.random.uniform(jax.random.fold_in(key, step), (NUM_FOOD, 3), minval=1000.0, maxval=2000.0)
         pos_idx = self.food_qadr[:, None] + np.arange(3)
         vel_idx = self.food_dof[:, None] + np.arange(6)
-        qpos = d.qpos.at[pos_idx].set(jnp.where(eaten[:, None], far, d.qpos[pos_idx]))
-        qvel = d.qvel.at[vel_idx].set(jnp.where(eaten[:, None], 0.0, d.qvel[vel_idx]))
+        qpos = d.qpos.at[pos_idx].set(jnp.where(eaten[:, None], far, d.qpos[pos_idx]), unique_indices=True)
+        qvel = d.qvel.at[vel_idx].set(jnp.where(eaten[:, None], 0.0, d.qvel[vel_idx]), unique_indices=True)
         return d.replace(qpos=qpos, qvel=qvel)
 
     def _observe(self, d, forces) -> dict[str, jax.Array]:

@@ -102,6 +102,7 @@ def measure(robot: str, batch: int, steps: int, repeats: int, variant: str = "fa
         "impl": impl,
         "variant": variant,
         "fusion_barrier": mjx_patch.APPLIED,
+        "scatter_free": mjx_patch.SCATTER_FREE,
         "warp_deterministic": impl == "warp" and warp_deterministic,
         "batch": batch,
         "steps": steps,

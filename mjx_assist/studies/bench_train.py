@@ -37,7 +37,7 @@ import jax.numpy as jnp
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
-from mjx_assist.envs import IMPLS, ROBOTS
+from mjx_assist.envs import IMPLS, ROBOTS, mjx_patch
 from mjx_assist.envs.physics import WARP_GRAPHS
 from mjx_assist.studies.trace_summary import summarize
 from mjx_assist.training import make_trainer
@@ -229,6 +229,7 @@ def main(argv=None):
                                     "warp_deterministic": cfg.env.warp_deterministic,
                                     "warp_graph": cfg.env.warp_graph,
                                     "xla_flags": os.environ.get("XLA_FLAGS", ""),
+                                    "scatter_free": mjx_patch.SCATTER_FREE,
                                     "deterministic_ops": cfg.run.deterministic_ops,
                                     "autotune_cache": cfg.run.autotune_cache, "autotune": cfg.run.autotune,
                                     "matmul_precision": jax.config.jax_default_matmul_precision,
