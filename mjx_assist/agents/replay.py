@@ -37,7 +37,9 @@ def add(buf: Replay, batch: dict) -> Replay:
     if n > cap:
         raise ValueError(f"cannot insert {n} transitions at once into a replay buffer of {cap}")
     idx = (buf.pos + jnp.arange(n)) % cap
-    data = jax.tree.map(lambda d, x: d.at[idx].set(x.astype(d.dtype)), buf.data, batch)
+    # n consecutive slots of a ring of cap >= n: distinct, which XLA cannot see (on a GPU its deterministic ops
+    # would otherwise serialise the write: envs/mjx_patch.py)
+    data = jax.tree.map(lambda d, x: d.at[idx].set(x.astype(d.dtype), unique_indices=True), buf.data, batch)
     return Replay(data=data, pos=(buf.pos + n) % cap, size=jnp.minimum(buf.size + n, cap))
 
 

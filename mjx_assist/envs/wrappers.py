@@ -46,10 +46,10 @@ class BatchedAutoReset:
             # max_resets at a time, looping while any finished env is left: one traced copy of reset
             def body(carry):
                 s, left = carry
-                idx = jnp.nonzero(left, size=self.max_resets, fill_value=batch)[0]  # batch: dropped below
+                idx = first_set(left, self.max_resets)
                 fresh = jax.vmap(self.env.reset)(keys[jnp.minimum(idx, batch - 1)])
-                s = _merge(lambda x, f: x.at[idx].set(f, mode="drop"), s, fresh)
-                return s, left.at[idx].set(False, mode="drop")
+                s = _merge(lambda x, f: x.at[idx].set(f, mode="drop", unique_indices=True), s, fresh)
+                return s, left.at[idx].set(False, mode="drop", unique_indices=True)
 
             return jax.lax.while_loop(lambda c: jnp.any(c[1]), body, (s, s.done))[0]
 
@@ -87,6 +87,17 @@ def _merge(fn, stepped, fresh):
         return jax.tree.map(fn, s, f)
 
     return jax.tree.map(merge, stepped, fresh, is_leaf=lambda x: isinstance(x, mjx.Data))
+
+
+def first_set(mask, size: int):
+    """The indices of mask's first `size` True entries, the rest filled with len(mask), len(mask) + 1, ...:
+    all distinct, and past the end, where a write with mode="drop" leaves them out. So the write can promise
+    XLA unique indices (on a GPU its deterministic ops serialise a scatter without that promise:
+    mjx_patch.py). jnp.nonzero's indices, found by a search of the running count instead of its scatter."""
+    n = mask.shape[0]
+    count = jnp.cumsum(mask.astype(jnp.int32))
+    idx = jnp.searchsorted(count, jnp.arange(1, size + 1, dtype=jnp.int32), side="left").astype(jnp.int32)
+    return jnp.where(idx >= n, n + jnp.arange(size, dtype=jnp.int32), idx)
 
 
 def _where(done, a, b):

@@ -21,6 +21,7 @@ from flax import struct
 
 from mjx_assist.agents.adversary import adversarial_latents, uniform_latents
 from mjx_assist.envs import reward as reward_lib
+from mjx_assist.envs.wrappers import first_set
 
 AGENTS = ("robot", "human")
 EPISODE_TERMS = (*reward_lib.TERMS, "eaten", "spilled", "hit")
@@ -89,10 +90,10 @@ def redraw_latents(sample_latents: Callable, keys, params, states, z, done, max_
 
     def body(carry):
         i, z, left = carry
-        idx = jax.vmap(lambda d: jnp.nonzero(d, size=max_new, fill_value=num_envs)[0])(left)
+        idx = jax.vmap(lambda d: first_set(d, max_new))(left)
         new = sample_latents(jax.vmap(jax.random.fold_in, (0, None))(keys, i), params, states, max_new)
-        z = jax.vmap(lambda zz, j, n: zz.at[j].set(n, mode="drop"))(z, idx, new)
-        left = jax.vmap(lambda lf, j: lf.at[j].set(False, mode="drop"))(left, idx)
+        z = jax.vmap(lambda zz, j, n: zz.at[j].set(n, mode="drop", unique_indices=True))(z, idx, new)
+        left = jax.vmap(lambda lf, j: lf.at[j].set(False, mode="drop", unique_indices=True))(left, idx)
         return i + 1, z, left
 
     return jax.lax.while_loop(lambda c: jnp.any(c[2]), body, (jnp.int32(0), z, done))[1]
