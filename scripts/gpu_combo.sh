@@ -545,7 +545,8 @@ esac
 #     training (widefuse's layout, 5 seeds, base 2000; then eval.py), at 0.15, 0.15 and 0.5 of the card;
 # (B) then each arm compiled and timed alone, most wanted first: PPO-LPPO-adv and widefuse with the
 #     deterministic ops, with envs/mjx_patch.py's scatter-free segment sums and quaternions (the default since
-#     2026-12-25) and without them (sf0/, MJX_ASSIST_SCATTER_FREE=0: the programs next20 timed); with the
+#     2026-12-25) and without them (sf0/, MJX_ASSIST_SCATTER_FREE=0: MJX's 227 scatters back, the env's and
+#     the trainer's writes still marked unique; next20 timed all of them unmarked); with the
 #     autotuner off (at0/) PPO-LPPO-adv and widefuse; TD3-LTD3-adv in widefuse's layout (ltd3advwidefuse) with
 #     the ops and at0; PPO-LPPO-adv autotuned (nodet/); TD3-LTD3-adv's preset with the ops.
 if [ "${JOB:-}" = next21 ]; then
