@@ -18,7 +18,7 @@ import sys
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.agents.networks import INITS
-from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig
+from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, PPOConfig, TrainConfig
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
 from mjx_assist.envs.physics import IMPLS, WARP_GRAPHS
 from mjx_assist.training.checkpoint import read_config
@@ -127,9 +127,8 @@ def parse(argv=None):
                 cfg = cfg.with_run(keep_checkpoints=args.keep_checkpoints)
             if args.full_checkpoint_every is not None:
                 cfg = cfg.with_run(full_checkpoint_every=args.full_checkpoint_every)
-            kernels = {k: v for k, v in (("deterministic_ops", args.deterministic_ops), ("autotune", args.autotune),
-                                         ("autotune_cache", args.autotune_cache)) if v is not None}
-            if kernels:  # together: each alone may contradict the stored others
+            kernels = {k: getattr(args, k) for k in KERNEL_FIELDS if getattr(args, k) is not None}
+            if kernels:
                 cfg = cfg.with_run(**kernels)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
@@ -142,8 +141,7 @@ def parse(argv=None):
                                  ("log_every", args.log_every), ("checkpoint_every", args.checkpoint_every),
                                  ("full_checkpoint_every", args.full_checkpoint_every), ("devices", args.devices),
                                  ("keep_checkpoints", args.keep_checkpoints),
-                                 ("deterministic_ops", args.deterministic_ops), ("autotune", args.autotune),
-                                 ("autotune_cache", args.autotune_cache))
+                                 *((k, getattr(args, k)) for k in KERNEL_FIELDS))
                if v is not None}
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
         if args.starts is not None:

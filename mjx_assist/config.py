@@ -211,6 +211,11 @@ class TD3Config:
     BF16_BF16_F32). The updates are most of a fast TD3 epoch (docs/benchmarks.md); on a CPU only "bf16" rounds."""
 
 
+# the run fields that choose a GPU's kernels (float rounding only); a CLI sets them together, since each alone may
+# contradict the others
+KERNEL_FIELDS = ("deterministic_ops", "autotune", "autotune_cache")
+
+
 @dataclass(frozen=True)
 class RunConfig:
     seed: int = 0

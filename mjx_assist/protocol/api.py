@@ -6,7 +6,7 @@ from __future__ import annotations
 from mjx_assist import ROBOTS, make_env
 from mjx_assist.envs import env_for
 from mjx_assist.agents.methods import METHODS, Method
-from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
+from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs.physics import IMPLS
 from mjx_assist.evaluation import Engine, LoadedRun
 from mjx_assist.evaluation.engine import CHUNK_ENVS
@@ -36,6 +36,6 @@ def write_video(frames, path, fps: int = 10):
     write(frames, path, fps=fps)
 
 
-__all__ = ["ACTORS", "CHUNK_ENVS", "IMPLS", "METHODS", "PRESETS", "ROBOTS", "CheckpointError", "Engine", "EnvConfig",
-           "LoadedRun", "Method", "TrainConfig", "env_for", "latest_epoch", "make_env", "read_config", "state_renderer",
+__all__ = ["ACTORS", "CHUNK_ENVS", "IMPLS", "KERNEL_FIELDS", "METHODS", "PRESETS", "ROBOTS", "CheckpointError",
+           "Engine", "EnvConfig", "LoadedRun", "Method", "TrainConfig", "env_for", "latest_epoch", "make_env", "read_config", "state_renderer",
            "train", "write_video"]

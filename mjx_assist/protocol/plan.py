@@ -12,7 +12,7 @@ import os
 import pathlib
 from dataclasses import dataclass
 
-from mjx_assist.protocol.api import CheckpointError, TrainConfig, latest_epoch, read_config
+from mjx_assist.protocol.api import KERNEL_FIELDS, CheckpointError, TrainConfig, latest_epoch, read_config
 from mjx_assist.protocol.spec import ProtocolSpec
 
 CAREGIVER, PARTNER = "caregiver", "partner"
@@ -106,7 +106,7 @@ def plan_runs(spec: ProtocolSpec, base: TrainConfig) -> list[PlannedRun]:
 # and which GPU kernels it ran (deterministic, untuned or autotuned, their choices kept or not: float rounding
 # only, as sharding changes)
 _IGNORED = ("run_dir", "devices", "keep_checkpoints", "checkpoint_every", "full_checkpoint_every",
-            "deterministic_ops", "autotune", "autotune_cache")
+            *KERNEL_FIELDS)
 
 
 def same_run(stored: TrainConfig, wanted: TrainConfig) -> bool:

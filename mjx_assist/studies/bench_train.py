@@ -36,7 +36,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.config import PRESETS, EnvConfig, TrainConfig
+from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, TrainConfig
 from mjx_assist.envs import IMPLS, ROBOTS, mjx_patch
 from mjx_assist.envs.physics import WARP_GRAPHS
 from mjx_assist.studies.trace_summary import summarize
@@ -46,14 +46,13 @@ STARTS = ("staggered", "lockstep")
 
 
 def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1, td3=None,
-            env=None, warp_deterministic=False, warp_graph="", deterministic_ops=True, autotune_cache="",
-            autotune=True):
+            env=None, warp_deterministic=False, warp_graph="", kernels=None):
     """`td3`: a dict of TD3 settings over the preset's (batch_size, update_ratio), for the off-policy methods;
     `env`: another env than the robot's (the tests' probe task); `warp_deterministic`, `warp_graph`:
-    env.warp_deterministic and env.warp_graph for the Warp runs; `deterministic_ops`, `autotune_cache`,
-    `autotune`: run.deterministic_ops, run.autotune_cache and run.autotune."""
+    env.warp_deterministic and env.warp_graph for the Warp runs; `kernels`: run fields of KERNEL_FIELDS over the
+    defaults (the deterministic ops)."""
     cfg = timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts, impl, num_seeds, td3,
-                       warp_deterministic, warp_graph, deterministic_ops, autotune_cache, autotune)
+                       warp_deterministic, warp_graph, kernels)
     trainer = make_trainer(cfg, env)
     carry = trainer.init(cfg.run.seed)
     t0 = time.perf_counter()
@@ -61,12 +60,14 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     return cfg, compiled, carry, time.perf_counter() - t0
 
 
+def kernels_of(args) -> dict:
+    return {k: getattr(args, k) for k in KERNEL_FIELDS}
+
+
 def timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1,
-                 td3=None, warp_deterministic=False, warp_graph="", deterministic_ops=True, autotune_cache="",
-                 autotune=True):
+                 td3=None, warp_deterministic=False, warp_graph="", kernels=None):
     """The TrainConfig that `prepare` times (its arguments)."""
-    run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds,
-           "deterministic_ops": deterministic_ops, "autotune_cache": autotune_cache, "autotune": autotune}
+    run = {"log_every": epochs, "checkpoint_every": epochs, "num_seeds": num_seeds, **(kernels or {})}
     if num_envs:
         run["num_envs"] = num_envs
     if starts:
@@ -176,8 +177,7 @@ def parse(argv=None):
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     try:  # the config's own check of the kernels, before any arm compiles (each arm makes its config later)
-        TrainConfig().with_run(deterministic_ops=args.deterministic_ops, autotune_cache=args.autotune_cache,
-                               autotune=args.autotune)
+        TrainConfig().with_run(**kernels_of(args))
     except ValueError as e:
         p.error(str(e))
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
@@ -203,9 +203,7 @@ def main(argv=None):
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
                                                   starts, impl, args.num_seeds, td3,
                                                   warp_deterministic=args.warp_deterministic,
-                                                  warp_graph=args.warp_graph,
-                                                  deterministic_ops=args.deterministic_ops,
-                                                  autotune_cache=args.autotune_cache, autotune=args.autotune)
+                                                  warp_graph=args.warp_graph, kernels=kernels_of(args))
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None
