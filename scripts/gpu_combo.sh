@@ -539,7 +539,8 @@ esac
 # JOB=next21 (~25 min): what MJX's scatters cost with the deterministic ops, and whether XLA's autotuner off
 # (run.autotune false: next20 timed PPO-LPPO-adv 5.6 % slower than autotuned, against 62 % with the ops) is a
 # route by which every method repeats its seed. next20 lost its repeat pairs to part A's parallel compiles
-# (twelve arms, eight processes: 13 minutes), so here nothing is warmed:
+# (twelve arms, eight processes: 13 minutes), so here only part B's four most wanted arms are warmed, after the
+# repeat pairs and beside widefuse5's training (a persistent cache that the repeat pairs never read):
 # (A) studies/repeat_train through the config (--no-deterministic-ops --no-autotune, no XLA_FLAGS) of
 #     PPO-LPPO-adv (2 epochs) and TD3-LTD3-adv (fast preset, 5 epochs), 3 seeds each, beside widefuse5's
 #     training (widefuse's layout, 5 seeds, base 2000; then eval.py), at 0.15, 0.15 and 0.5 of the card;
@@ -557,10 +558,16 @@ if [ "${JOB:-}" = next21 ]; then
         --total-steps 102400 $U > $R/repeat_ppo_at0.log 2>&1; log "repeat_train ppo-lppo-adv at0 rc=$?" ) &
     ( $T --out $R/repeat_train_ltd3adv_at0.jsonl -- --robot jaco --method td3-ltd3-adv --num-seeds 3 \
         --total-steps 40960 $U > $R/repeat_ltd3adv_at0.log 2>&1; log "repeat_train td3-ltd3-adv at0 rc=$?" ) &
-    wait )
+    wait
+    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.11; mkdir -p /tmp/warm/p /tmp/warm/p0 /tmp/warm/w /tmp/warm/w0
+    ( R=/tmp/warm/p speed ppo ) & ( R=/tmp/warm/w speed widefuse ) &
+    ( export MJX_ASSIST_SCATTER_FREE=0; ( R=/tmp/warm/p0 speed ppo ) & ( R=/tmp/warm/w0 speed widefuse ) & wait ) &
+    wait; log "next21 warmed ppo widefuse (sf, sf0)" )
   wait $ab
   log "next21 timing"
   ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; mkdir -p $R/sf0 $R/at0 $R/nodet
+    export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
     A="--no-deterministic-ops --no-autotune"
     for arm in ppo widefuse; do
       speed $arm; ( export MJX_ASSIST_SCATTER_FREE=0; R=$R/sf0 speed $arm )
