@@ -123,7 +123,9 @@ def test_keep_checkpoints_config_and_flag(tmp_path):
 # ------------------------------------------------------------------------------------ truncated checkpoints
 def test_truncated_checkpoint_is_named_and_resume_falls_back(full, tmp_path, capsys):
     run_dir, _ = full
-    cfg = copy_run(run_dir, tmp_path / "cut").with_run(keep_checkpoints=1)  # fewer kept from now on
+    # fewer kept from now on, and other kernels (train.py --resume --no-deterministic-ops --no-autotune: on a
+    # CPU the same programs)
+    cfg = copy_run(run_dir, tmp_path / "cut").with_run(keep_checkpoints=1, deterministic_ops=False, autotune=False)
     damaged = truncate(tmp_path / "cut", 6)
     truncate(tmp_path / "cut", 6, "policies")
     store = Checkpoints(tmp_path / "cut")

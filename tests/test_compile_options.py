@@ -184,3 +184,21 @@ def test_the_stream_probe_times_every_variant_and_puts_only_the_side_ones_on_str
     with pytest.raises(SystemExit):
         stream_probe.main(["--steps", "0"])
     assert "at least 1" in capsys.readouterr().err
+
+
+def test_the_protocol_trains_its_runs_with_the_kernels_asked_for(tmp_path, capsys):
+    """The protocol's kernel flags reach every run it plans (caregivers and partners), are refused in the
+    contradicting combination with train.py's one line, and leave the default runs on the deterministic ops."""
+    from mjx_assist.protocol import __main__ as cli
+    from mjx_assist.protocol.plan import plan_runs
+
+    argv = ["--robots", "jaco", "--methods", "ppo-ppo", "td3-td3", "--run-root", str(tmp_path)]
+    kernels = lambda *a: [(r.cfg.run.deterministic_ops, r.cfg.run.autotune, r.cfg.run.autotune_cache)  # noqa: E731
+                          for r in plan_runs(*cli.parse([*argv, *a])[1:3])]
+    assert kernels() == [(True, True, "")] * 3
+    assert kernels("--no-deterministic-ops", "--no-autotune") == [(False, False, "")] * 3
+    assert kernels("--no-deterministic-ops", "--autotune-cache", "d") == [(False, True, "d")] * 3
+    with pytest.raises(SystemExit):
+        cli.parse([*argv, "--no-autotune"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].endswith("(train.py --no-deterministic-ops --no-autotune)") and "Traceback" not in "".join(err)

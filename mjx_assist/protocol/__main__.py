@@ -14,7 +14,7 @@ import sys
 
 
 def parse(argv=None):
-    from mjx_assist.protocol.api import CHUNK_ENVS, IMPLS, METHODS, PRESETS, ROBOTS, TrainConfig
+    from mjx_assist.protocol.api import CHUNK_ENVS, IMPLS, KERNEL_FIELDS, METHODS, PRESETS, ROBOTS, TrainConfig
     from mjx_assist.protocol.spec import ProtocolSpec
 
     p = argparse.ArgumentParser(prog="python -m mjx_assist.protocol", description=__doc__.splitlines()[0])
@@ -36,6 +36,13 @@ def parse(argv=None):
     p.add_argument("--devices", type=int, help="devices to shard each run's envs over (0: all)")
     p.add_argument("--num-envs", type=int, help="envs per run (default: the preset's)")
     p.add_argument("--steps-per-env", type=int, help="steps per env and epoch (default: the preset's)")
+    p.add_argument("--deterministic-ops", action=argparse.BooleanOptionalAction,
+                   help="the runs it trains: on a GPU, XLA's deterministic kernels (default; as train.py's flag; the "
+                   "evaluation keeps them either way, so that the table repeats)")
+    p.add_argument("--autotune", action=argparse.BooleanOptionalAction,
+                   help="with --no-deterministic-ops, --no-autotune: the runs it trains with XLA's autotuner off")
+    p.add_argument("--autotune-cache", metavar="DIR",
+                   help="with --no-deterministic-ops: the runs it trains keep their autotuning in DIR")
     p.add_argument("--run-root", default="runs", help="where the runs are trained and looked for (default runs)")
     p.add_argument("--out", help="output dir (default RUN_ROOT/protocol)")
     p.add_argument("--episodes", type=int, default=10, help="deterministic episodes per pairing (default 10)")
@@ -68,7 +75,8 @@ def parse(argv=None):
             if value not in valid:
                 raise ValueError(f"unknown {name} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("devices", args.devices), ("num_envs", args.num_envs),
-                                 ("steps_per_env", args.steps_per_env)) if v is not None}
+                                 ("steps_per_env", args.steps_per_env),
+                                 *((k, getattr(args, k)) for k in KERNEL_FIELDS)) if v is not None}
 
         def base(method, preset=args.preset, run=run, impl=args.impl):  # the preset of the method's family
             cfg = TrainConfig.preset(preset, method=method, **run)

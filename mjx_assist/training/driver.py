@@ -17,7 +17,7 @@ import jax
 import numpy as np
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.config import TrainConfig
+from mjx_assist.config import KERNEL_FIELDS, TrainConfig
 from mjx_assist.training import checkpoint as ckpt_lib
 from mjx_assist.training import sharding
 
@@ -59,9 +59,9 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     cfg.run.run_dir receives config.json, metrics.csv, learning_curve.png and checkpoints/. A run dir that
     already holds a run is never overwritten: pass resume=True (then cfg must equal the stored config,
     except for run.total_steps, which may grow, run.keep_checkpoints, run.full_checkpoint_every and
-    run.devices: a checkpoint restores onto any number of devices) or choose another. A resumed run continues
-    from the newest full checkpoint that reads, naming on stderr each newer one it sets aside
-    (`Checkpoints.restore_readable`). Every `run.checkpoint_every` epochs a checkpoint of the policies is
+    run.devices: a checkpoint restores onto any number of devices, and the kernel fields, config.KERNEL_FIELDS)
+    or choose another. A resumed run continues from the newest full checkpoint that reads, naming on stderr
+    each newer one it sets aside (`Checkpoints.restore_readable`). Every `run.checkpoint_every` epochs a checkpoint of the policies is
     written, holding the whole training state at the epochs `cfg.is_full_checkpoint` picks and at the end.
     progress_fn(env_steps, metrics) is called on the host (process 0 of a multi-host run) after every
     jitted call. `env` replaces the feeding env by any env with its interface
@@ -74,9 +74,11 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     try:
         if resume:
             stored = ckpt_lib.read_config(run_dir)
+            # the kernels too may change (float rounding only, as the device count): train.py --resume's flags
             if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices,
                                keep_checkpoints=cfg.run.keep_checkpoints,
-                               full_checkpoint_every=cfg.run.full_checkpoint_every) != cfg:
+                               full_checkpoint_every=cfg.run.full_checkpoint_every,
+                               **{k: getattr(cfg.run, k) for k in KERNEL_FIELDS}) != cfg:
                 raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
             if not store.full_steps():
                 raise ValueError(f"no full checkpoint in {run_dir} to resume from")
