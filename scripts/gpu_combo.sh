@@ -133,6 +133,10 @@ speed() {
       # TD3-LTD3-adv in widefuse's layout: the method the target names beside PPO-LPPO-adv
       ltd3advwidefuse) $B --method td3-ltd3-adv --num-envs 4096 --steps-per-env 2 --batch-size 4096 \
         --update-ratio 0.03125 --fused-agents > $R/bench_train_ltd3advwidefuse.log 2>&1 ;;
+      # widefuse with the networks computing in bfloat16 (td3.compute_dtype): at 256 updates of 4 096 with the
+      # deterministic ops, does the update's memory traffic count where at 4 096 unfused it did not (next4)?
+      widefusebfc) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
+        --fused-agents --compute-dtype bfloat16 > $R/bench_train_widefusebfc.log 2>&1 ;;
       widefusegemm) $B --method td3-td3 --num-envs 4096 --steps-per-env 2 --batch-size 4096 --update-ratio 0.03125 \
         --fused-agents --gemm-bias-grads > $R/bench_train_widefusegemm.log 2>&1 ;;
       # (the td3cc, td3cclhs, widefusecc, ltd3advcc and ltd3advcccond arms of next18-19 timed td3.concurrent_updates,
@@ -548,8 +552,9 @@ esac
 #     deterministic ops, with envs/mjx_patch.py's scatter-free segment sums and quaternions (the default since
 #     2026-12-25) and without them (sf0/, MJX_ASSIST_SCATTER_FREE=0: MJX's 227 scatters back, the env's and
 #     the trainer's writes still marked unique; next20 timed all of them unmarked); with the
-#     autotuner off (at0/) PPO-LPPO-adv and widefuse; TD3-LTD3-adv in widefuse's layout (ltd3advwidefuse) with
-#     the ops and at0; PPO-LPPO-adv autotuned (nodet/); TD3-LTD3-adv's preset with the ops.
+#     autotuner off (at0/) PPO-LPPO-adv and widefuse; widefuse in bfloat16 (widefusebfc); TD3-LTD3-adv in
+#     widefuse's layout (ltd3advwidefuse) with the ops and at0; PPO-LPPO-adv autotuned (nodet/); TD3-LTD3-adv's
+#     preset with the ops.
 if [ "${JOB:-}" = next21 ]; then
   ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) & ab=$!
   ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
@@ -573,7 +578,7 @@ if [ "${JOB:-}" = next21 ]; then
       speed $arm; ( export MJX_ASSIST_SCATTER_FREE=0; R=$R/sf0 speed $arm )
     done
     ( R=$R/at0 SPEED_EXTRA="$A" speed ppo widefuse )
-    speed ltd3advwidefuse
+    speed widefusebfc ltd3advwidefuse
     ( R=$R/at0 SPEED_EXTRA="$A" speed ltd3advwidefuse )
     ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo )
     speed ltd3adv
