@@ -562,10 +562,12 @@ def _assert_same_training(run, other):
 def test_information_steps_at_fixed_places_make_the_same_updates_without_a_branch(tmp_path):
     """td3.branchless_info: with an epoch's updates a multiple of lcm(policy_delay, info_every) (48 of 6 here), the
     scan steps through 6 updates at a time with the information steps at fixed places and no branch left in its
-    body, and trains what the branch trains (4 epochs of fused TD3-LTD3-adv: the same parameters,
-    optimiser states, targets and metrics to float rounding, 16 information steps an epoch); at 40 updates an
-    epoch the branch stays. (Unfused, test_branchless_delay_makes_the_same_updates_without_the_branch trains it.)"""
-    method, fused = "td3-ltd3-adv", True
+    body, and trains what the branch trains (4 epochs of fused TD3-LTD3: the same parameters, optimiser states,
+    targets and metrics to float rounding, 16 information steps an epoch); at 40 updates an epoch the branch
+    stays. (Unfused, test_branchless_delay_makes_the_same_updates_without_the_branch trains it.) Not
+    TD3-LTD3-adv: its adversary's choice among near-equal styles flips on rounding, and on one AMD EPYC the two
+    runs then parted by 2.6e-5 in epoch 4, after 3e-7 in epochs 1-3; TD3-LTD3 stays within 5e-7."""
+    method, fused = "td3-ltd3", True
     runs = {}
     for branchless in (False, True):
         cfg, trainer, carry, loop = _update_scan_trainer(tmp_path, f"info{branchless}", method, update_ratio=0.3,
