@@ -555,6 +555,35 @@ esac
 #     autotuner off (at0/) PPO-LPPO-adv and widefuse; widefuse in bfloat16 (widefusebfc); TD3-LTD3-adv in
 #     widefuse's layout (ltd3advwidefuse) with the ops and at0; PPO-LPPO-adv autotuned (nodet/); TD3-LTD3-adv's
 #     preset with the ops.
+# JOB=short21 (~9 min): next21 without widefuse5's training, for a lease of about ten minutes: the two repeat
+# pairs of autotuning off beside the compiles of PPO-LPPO-adv and widefuse with and without the scatter-free MJX
+# (into a persistent cache, six processes at once), then those four arms timed alone, then the at0 arms.
+if [ "${JOB:-}" = short21 ]; then
+  ( jax_studies_setup
+    T="python -m mjx_assist.studies.repeat_train --xla-flags=" U="--no-deterministic-ops --no-autotune"
+    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
+      $T --out $R/repeat_train_ppo_at0.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
+        --total-steps 102400 $U > $R/repeat_ppo_at0.log 2>&1; log "repeat_train ppo-lppo-adv at0 rc=$?" ) &
+    ( export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
+      $T --out $R/repeat_train_ltd3adv_at0.jsonl -- --robot jaco --method td3-ltd3-adv --num-seeds 3 \
+        --total-steps 40960 $U > $R/repeat_ltd3adv_at0.log 2>&1; log "repeat_train td3-ltd3-adv at0 rc=$?" ) &
+    ( export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+      export XLA_PYTHON_CLIENT_MEM_FRACTION=0.14; mkdir -p /tmp/warm/p /tmp/warm/p0 /tmp/warm/w /tmp/warm/w0
+      ( R=/tmp/warm/p speed ppo ) & ( R=/tmp/warm/w speed widefuse ) &
+      ( export MJX_ASSIST_SCATTER_FREE=0; ( R=/tmp/warm/p0 speed ppo ) & ( R=/tmp/warm/w0 speed widefuse ) & wait ) &
+      wait; log "short21 warmed ppo widefuse (sf, sf0)" ) &
+    wait
+    log "short21 timing"
+    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8 JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+    mkdir -p $R/sf0 $R/at0
+    for arm in ppo widefuse; do
+      speed $arm; ( export MJX_ASSIST_SCATTER_FREE=0; R=$R/sf0 speed $arm )
+    done
+    ( R=$R/at0 SPEED_EXTRA="--no-deterministic-ops --no-autotune" speed widefuse ppo )
+    log "short21 timing done" )
+  touch $R/DONE
+  exit 0
+fi
 if [ "${JOB:-}" = next21 ]; then
   ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) & ab=$!
   ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
