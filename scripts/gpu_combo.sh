@@ -540,24 +540,10 @@ case "${JOB:-}" in next13|next14|next15)
   touch $R/DONE
   exit 0
 esac
-# JOB=next21 (~25 min): what MJX's scatters cost with the deterministic ops, and whether XLA's autotuner off
-# (run.autotune false: next20 timed PPO-LPPO-adv 5.6 % slower than autotuned, against 62 % with the ops) is a
-# route by which every method repeats its seed. next20 lost its repeat pairs to part A's parallel compiles
-# (twelve arms, eight processes: 13 minutes), so here only part B's four most wanted arms are warmed, after the
-# repeat pairs and beside widefuse5's training (a persistent cache that the repeat pairs never read):
-# (A) studies/repeat_train through the config (--no-deterministic-ops --no-autotune, no XLA_FLAGS) of
-#     PPO-LPPO-adv (2 epochs) and TD3-LTD3-adv (fast preset, 5 epochs), 3 seeds each, beside widefuse5's
-#     training (widefuse's layout, 5 seeds, base 2000; then eval.py), at 0.15, 0.15 and 0.5 of the card;
-# (B) then each arm compiled and timed alone, most wanted first: PPO-LPPO-adv and widefuse with the
-#     deterministic ops, with envs/mjx_patch.py's scatter-free segment sums and quaternions (the default since
-#     2026-12-25) and without them (sf0/, MJX_ASSIST_SCATTER_FREE=0: MJX's 227 scatters back, the env's and
-#     the trainer's writes still marked unique; next20 timed all of them unmarked); with the
-#     autotuner off (at0/) PPO-LPPO-adv and widefuse; widefuse in bfloat16 (widefusebfc); TD3-LTD3-adv in
-#     widefuse's layout (ltd3advwidefuse) with the ops and at0; PPO-LPPO-adv autotuned (nodet/); TD3-LTD3-adv's
-#     preset with the ops.
-# JOB=short21 (~9 min): next21 without widefuse5's training, for a lease of about ten minutes: the two repeat
-# pairs of autotuning off beside the compiles of PPO-LPPO-adv and widefuse with and without the scatter-free MJX
-# (into a persistent cache, six processes at once), then those four arms timed alone, then the at0 arms.
+# JOB=short21 (~9 min; ran 2026-12-25 on one H100 up to its timing stage): next21 (now next22) without
+# widefuse5's training, for a lease of about ten minutes: the two repeat pairs of autotuning off beside the
+# compiles of PPO-LPPO-adv and widefuse with and without the scatter-free MJX (into a persistent cache, six
+# processes at once), then those four arms timed alone, then the at0 arms.
 if [ "${JOB:-}" = short21 ]; then
   ( jax_studies_setup
     T="python -m mjx_assist.studies.repeat_train --xla-flags=" U="--no-deterministic-ops --no-autotune"
@@ -584,34 +570,42 @@ if [ "${JOB:-}" = short21 ]; then
   touch $R/DONE
   exit 0
 fi
-if [ "${JOB:-}" = next21 ]; then
-  ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.5 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) & ab=$!
-  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.15
-    T="python -m mjx_assist.studies.repeat_train --xla-flags=" U="--no-deterministic-ops --no-autotune"
-    ( $T --out $R/repeat_train_ppo_at0.jsonl -- --robot jaco --method ppo-lppo-adv --num-seeds 3 \
-        --total-steps 102400 $U > $R/repeat_ppo_at0.log 2>&1; log "repeat_train ppo-lppo-adv at0 rc=$?" ) &
-    ( $T --out $R/repeat_train_ltd3adv_at0.jsonl -- --robot jaco --method td3-ltd3-adv --num-seeds 3 \
-        --total-steps 40960 $U > $R/repeat_ltd3adv_at0.log 2>&1; log "repeat_train td3-ltd3-adv at0 rc=$?" ) &
-    wait
+# JOB=next22 (~20 min; next21 without its repeat pairs, which short21 ran: with the autotuner off PPO-LPPO-adv
+# and TD3-LTD3-adv repeat bit for bit). Is the autotuner off (run.autotune false: 5.6 % on PPO-LPPO-adv's epoch
+# where the deterministic ops cost 62 %, next20) as cheap for the TD3 layouts, so that it can be the default
+# route to a repeatable seed? What do MJX's scatters cost with the deterministic ops? Does widefuse learn?
+# (A) widefuse5's training (widefuse's layout, 5 seeds, base 2000; then eval.py) at 0.4 of the card, beside
+#     part B's arms compiled into a persistent cache in three waves of at most four processes (0.13 each);
+# (B) then each arm timed alone from the cache, most wanted first: PPO-LPPO-adv and widefuse with the
+#     deterministic ops and with the autotuner off (at0/); the same two without envs/mjx_patch.py's
+#     scatter-free MJX (sf0/, MJX_ASSIST_SCATTER_FREE=0; the deterministic ops); TD3-LTD3-adv in widefuse's
+#     layout (ltd3advwidefuse) and TD3-TD3's fast preset (td3), each at0 and with the ops; widefuse in
+#     bfloat16 (widefusebfc).
+if [ "${JOB:-}" = next22 ]; then
+  ( ARMS="${AB_ARMS:-widefuse5}" AB_MEM=0.4 NO_DONE=1 bash /tmp/whl/gpu_td3_ab.sh ) & ab=$!
+  A="--no-deterministic-ops --no-autotune"
+  ( jax_studies_setup
     export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.11; mkdir -p /tmp/warm/p /tmp/warm/p0 /tmp/warm/w /tmp/warm/w0
+    export XLA_PYTHON_CLIENT_MEM_FRACTION=0.13
+    w() { mkdir -p /tmp/warm/$1; }
+    w p; w w; w pa; w wa; w p0; w w0; w la; w l; w ta; w t; w wb
     ( R=/tmp/warm/p speed ppo ) & ( R=/tmp/warm/w speed widefuse ) &
+    ( R=/tmp/warm/pa SPEED_EXTRA="$A" speed ppo ) & ( R=/tmp/warm/wa SPEED_EXTRA="$A" speed widefuse ) &
+    wait; log "next22 warmed wave 1"
     ( export MJX_ASSIST_SCATTER_FREE=0; ( R=/tmp/warm/p0 speed ppo ) & ( R=/tmp/warm/w0 speed widefuse ) & wait ) &
-    wait; log "next21 warmed ppo widefuse (sf, sf0)" )
+    ( R=/tmp/warm/la SPEED_EXTRA="$A" speed ltd3advwidefuse ) & ( R=/tmp/warm/l speed ltd3advwidefuse ) &
+    wait; log "next22 warmed wave 2"
+    ( R=/tmp/warm/ta SPEED_EXTRA="$A" speed td3 ) & ( R=/tmp/warm/t speed td3 ) & ( R=/tmp/warm/wb speed widefusebfc ) &
+    wait; log "next22 warmed wave 3" )
   wait $ab
-  log "next21 timing"
-  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; mkdir -p $R/sf0 $R/at0 $R/nodet
+  log "next22 timing"
+  ( jax_studies_setup; export XLA_PYTHON_CLIENT_MEM_FRACTION=0.8; mkdir -p $R/sf0 $R/at0
     export JAX_COMPILATION_CACHE_DIR=/tmp/jaxcache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-    A="--no-deterministic-ops --no-autotune"
-    for arm in ppo widefuse; do
-      speed $arm; ( export MJX_ASSIST_SCATTER_FREE=0; R=$R/sf0 speed $arm )
-    done
-    ( R=$R/at0 SPEED_EXTRA="$A" speed ppo widefuse )
-    speed widefusebfc ltd3advwidefuse
-    ( R=$R/at0 SPEED_EXTRA="$A" speed ltd3advwidefuse )
-    ( R=$R/nodet SPEED_EXTRA=--no-deterministic-ops speed ppo )
-    speed ltd3adv
-    log "next21 timing done" )
+    for arm in ppo widefuse; do speed $arm; ( R=$R/at0 SPEED_EXTRA="$A" speed $arm ); done
+    ( export MJX_ASSIST_SCATTER_FREE=0; R=$R/sf0 speed ppo widefuse )
+    for arm in ltd3advwidefuse td3; do ( R=$R/at0 SPEED_EXTRA="$A" speed $arm ); speed $arm; done
+    speed widefusebfc
+    log "next22 timing done" )
   touch $R/DONE
   exit 0
 fi
