@@ -61,8 +61,9 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
     except for run.total_steps, which may grow, run.keep_checkpoints, run.full_checkpoint_every and
     run.devices: a checkpoint restores onto any number of devices, and the kernel fields, config.KERNEL_FIELDS)
     or choose another. A resumed run continues from the newest full checkpoint that reads, naming on stderr
-    each newer one it sets aside (`Checkpoints.restore_readable`). Every `run.checkpoint_every` epochs a checkpoint of the policies is
-    written, holding the whole training state at the epochs `cfg.is_full_checkpoint` picks and at the end.
+    each newer one it sets aside (`Checkpoints.restore_readable`). Every `run.checkpoint_every` epochs a
+    checkpoint of the policies is written, holding the whole training state at the epochs
+    `cfg.is_full_checkpoint` picks and at the end.
     progress_fn(env_steps, metrics) is called on the host (process 0 of a multi-host run) after every
     jitted call. `env` replaces the feeding env by any env with its interface
     (reset, step, obs_size, action_size); used by the tests' probe task.
