@@ -18,7 +18,7 @@ import sys
 
 from mjx_assist.agents.methods import METHODS
 from mjx_assist.agents.networks import INITS
-from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, PPOConfig, TrainConfig
+from mjx_assist.config import PRESETS, EnvConfig, PPOConfig, TrainConfig, kernel_args
 from mjx_assist.envs import ROBOT_ANGLES, ROBOTS
 from mjx_assist.envs.physics import IMPLS, WARP_GRAPHS
 from mjx_assist.training.checkpoint import read_config
@@ -127,8 +127,7 @@ def parse(argv=None):
                 cfg = cfg.with_run(keep_checkpoints=args.keep_checkpoints)
             if args.full_checkpoint_every is not None:
                 cfg = cfg.with_run(full_checkpoint_every=args.full_checkpoint_every)
-            kernels = {k: getattr(args, k) for k in KERNEL_FIELDS if getattr(args, k) is not None}
-            if kernels:
+            if kernels := kernel_args(args):
                 cfg = cfg.with_run(**kernels)
             return cfg, True, args
         for flag, value, valid in (("robot", args.robot, ROBOTS), ("method", args.method, METHODS),
@@ -140,9 +139,8 @@ def parse(argv=None):
                                  ("num_envs", args.num_envs), ("steps_per_env", args.steps_per_env),
                                  ("log_every", args.log_every), ("checkpoint_every", args.checkpoint_every),
                                  ("full_checkpoint_every", args.full_checkpoint_every), ("devices", args.devices),
-                                 ("keep_checkpoints", args.keep_checkpoints),
-                                 *((k, getattr(args, k)) for k in KERNEL_FIELDS))
-               if v is not None}
+                                 ("keep_checkpoints", args.keep_checkpoints))
+               if v is not None} | kernel_args(args)
         run["run_dir"] = args.run_dir or f"runs/{args.robot}-{args.method}-s{args.seed}"
         if args.starts is not None:
             if args.starts not in STARTS:

@@ -216,6 +216,11 @@ class TD3Config:
 KERNEL_FIELDS = ("deterministic_ops", "autotune", "autotune_cache")
 
 
+def kernel_args(args) -> dict:
+    """The KERNEL_FIELDS that a CLI's parsed flags set (its flags share the fields' names; None: not given)."""
+    return {k: getattr(args, k) for k in KERNEL_FIELDS if getattr(args, k) is not None}
+
+
 @dataclass(frozen=True)
 class RunConfig:
     seed: int = 0

@@ -14,7 +14,7 @@ import sys
 
 
 def parse(argv=None):
-    from mjx_assist.protocol.api import CHUNK_ENVS, IMPLS, KERNEL_FIELDS, METHODS, PRESETS, ROBOTS, TrainConfig
+    from mjx_assist.protocol.api import CHUNK_ENVS, IMPLS, METHODS, PRESETS, ROBOTS, TrainConfig, kernel_args
     from mjx_assist.protocol.spec import ProtocolSpec
 
     p = argparse.ArgumentParser(prog="python -m mjx_assist.protocol", description=__doc__.splitlines()[0])
@@ -75,8 +75,7 @@ def parse(argv=None):
             if value not in valid:
                 raise ValueError(f"unknown {name} {value!r}; valid: {', '.join(valid)}")
         run = {k: v for k, v in (("devices", args.devices), ("num_envs", args.num_envs),
-                                 ("steps_per_env", args.steps_per_env),
-                                 *((k, getattr(args, k)) for k in KERNEL_FIELDS)) if v is not None}
+                                 ("steps_per_env", args.steps_per_env)) if v is not None} | kernel_args(args)
 
         def base(method, preset=args.preset, run=run, impl=args.impl):  # the preset of the method's family
             cfg = TrainConfig.preset(preset, method=method, **run)

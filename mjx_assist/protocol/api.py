@@ -6,7 +6,7 @@ from __future__ import annotations
 from mjx_assist import ROBOTS, make_env
 from mjx_assist.envs import env_for
 from mjx_assist.agents.methods import METHODS, Method
-from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, TrainConfig
+from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, TrainConfig, kernel_args
 from mjx_assist.envs.physics import IMPLS
 from mjx_assist.evaluation import Engine, LoadedRun
 from mjx_assist.evaluation.engine import CHUNK_ENVS
@@ -37,5 +37,5 @@ def write_video(frames, path, fps: int = 10):
 
 
 __all__ = ["ACTORS", "CHUNK_ENVS", "IMPLS", "KERNEL_FIELDS", "METHODS", "PRESETS", "ROBOTS", "CheckpointError",
-           "Engine", "EnvConfig", "LoadedRun", "Method", "TrainConfig", "env_for", "latest_epoch", "make_env", "read_config", "state_renderer",
-           "train", "write_video"]
+           "Engine", "EnvConfig", "LoadedRun", "Method", "TrainConfig", "env_for", "kernel_args", "latest_epoch",
+           "make_env", "read_config", "state_renderer", "train", "write_video"]

@@ -36,7 +36,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.config import KERNEL_FIELDS, PRESETS, EnvConfig, TrainConfig
+from mjx_assist.config import PRESETS, EnvConfig, TrainConfig, kernel_args
 from mjx_assist.envs import IMPLS, ROBOTS, mjx_patch
 from mjx_assist.envs.physics import WARP_GRAPHS
 from mjx_assist.studies.trace_summary import summarize
@@ -58,10 +58,6 @@ def prepare(robot, method, preset, num_envs, steps_per_env, epochs, starts=None,
     t0 = time.perf_counter()
     compiled = trainer.compiled_run(carry)
     return cfg, compiled, carry, time.perf_counter() - t0
-
-
-def kernels_of(args) -> dict:
-    return {k: getattr(args, k) for k in KERNEL_FIELDS}
 
 
 def timed_config(robot, method, preset, num_envs, steps_per_env, epochs, starts=None, impl="jax", num_seeds=1,
@@ -177,7 +173,7 @@ def parse(argv=None):
     if min(n or 1 for n in args.num_envs) < 1 or min(args.epochs, args.repeats, args.num_seeds) < 1:
         p.error("--num-envs, --epochs, --repeats and --num-seeds must be at least 1")
     try:  # the config's own check of the kernels, before any arm compiles (each arm makes its config later)
-        TrainConfig().with_run(**kernels_of(args))
+        TrainConfig().with_run(**kernel_args(args))
     except ValueError as e:
         p.error(str(e))
     td3 = {k: v for k, v in (("batch_size", args.batch_size), ("update_ratio", args.update_ratio),
@@ -203,7 +199,7 @@ def main(argv=None):
         cfg, compiled, carry, compile_s = prepare(args.robot, method, args.preset, n, args.steps_per_env, args.epochs,
                                                   starts, impl, args.num_seeds, td3,
                                                   warp_deterministic=args.warp_deterministic,
-                                                  warp_graph=args.warp_graph, kernels=kernels_of(args))
+                                                  warp_graph=args.warp_graph, kernels=kernel_args(args))
         starts = "staggered" if cfg.run.stagger_starts else "lockstep"
         n = cfg.run.num_envs
         trace = os.path.join(args.profile, f"{impl}-{method}-{n}") if args.profile else None

@@ -6,8 +6,9 @@ does not repeat in another process (next17 on an H200: TD3-TD3, TD3-LTD3-adv and
 epoch 1). With `xla_gpu_deterministic_ops` all three repeated bit for bit, as they did with autotuning off.
 Without it, a per-fusion autotuning cache that two processes share made both repeat too (next19), keeping the
 autotuned kernels: `run.autotune_cache`, on one machine. With the autotuner off (`run.autotune` false) XLA
-keeps its default kernels, the same in any process (next17: TD3-TD3 repeated), at a fraction of the
-deterministic ops' cost (next20, one H200: PPO-LPPO-adv's epoch 5.6 % longer than autotuned, 62 % with the ops).
+keeps its default kernels, the same in any process (TD3-TD3 repeated in next17, PPO-LPPO-adv and TD3-LTD3-adv
+in short21), at a fraction of the deterministic ops' cost (next20, one H200: PPO-LPPO-adv's epoch 5.6 % longer
+than autotuned, 62 % with the ops).
 A CPU gets no option (nor a different compilation-cache key).
 """
 

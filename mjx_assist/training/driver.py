@@ -17,7 +17,7 @@ import jax
 import numpy as np
 
 from mjx_assist.agents.methods import METHODS
-from mjx_assist.config import KERNEL_FIELDS, TrainConfig
+from mjx_assist.config import TrainConfig, kernel_args
 from mjx_assist.training import checkpoint as ckpt_lib
 from mjx_assist.training import sharding
 
@@ -79,7 +79,7 @@ def train(cfg: TrainConfig, env=None, progress_fn: Callable | None = None, resum
             if stored.with_run(total_steps=cfg.run.total_steps, devices=cfg.run.devices,
                                keep_checkpoints=cfg.run.keep_checkpoints,
                                full_checkpoint_every=cfg.run.full_checkpoint_every,
-                               **{k: getattr(cfg.run, k) for k in KERNEL_FIELDS}) != cfg:
+                               **kernel_args(cfg.run)) != cfg:
                 raise ValueError(f"config differs from the one stored in {run_dir}; resume with the stored config")
             if not store.full_steps():
                 raise ValueError(f"no full checkpoint in {run_dir} to resume from")
